@@ -11,15 +11,23 @@
 //! (eigenvector `u`), and `V S = L u`, `V D = -k L⁻ᵀ u` with `D = G⁺ - G⁻`, which stays accurate as
 //! `k → 0`. Symmetric eigen-solvers are robust and always return real eigenvalues.
 //!
+//! The beam particular solution `Z e^{-τ/μ0}` reduces the same way to
+//! `(I - μ0² B A) V D_Z = μ0 (p - μ0 B q)` (with `p`, `q` the sum and difference of the weighted beam
+//! sources), and `B A = L⁻ᵀ U Λ Uᵀ Lᵀ` turns its solution into products with the factors already at hand:
+//! `O(nn²)` per layer instead of the `O(nstr³)` LU of the full `nstr × nstr` system; the factor
+//! `1/(1 - μ0² k_j²)` shows the beam resonance explicitly.
+//!
 //! Conservative scattering (`k² ≈ 0` in mode 0) makes the pair `e^{±kτ}` degenerate; it is replaced
 //! by the exact pair `I = 1` and `I(±μ_i) = τ ± h_i` with `(1 - D_odd W) h = μ` (error `O(k² τ²)`).
 use crate::RtError;
-use nalgebra::{DMatrix, DVector};
+use crate::symeig::SymEigen;
 
 /// Below this `k²` the smallest mode-0 pair is treated as conservative (`O(k²τ²) ≤ 4e-10` for τ ≤ 200).
 pub const CONSERVATIVE_K2: f64 = 1e-14;
+/// ... or below this many ε of the largest `k²` (the round-off level of the eigen-solver).
+const K2_NOISE_EPS: f64 = 32.0;
 
-/// Solution of one layer for one Fourier mode.
+/// Solution of one layer for one Fourier mode, with the work space that produced it.
 #[derive(Debug, Clone, Default)]
 pub struct LayerMode {
     /// Eigenvalues `k_j >= 0`.
@@ -35,9 +43,18 @@ pub struct LayerMode {
     pub z: Vec<f64>,
     /// `ω'(2l+1)χ'_l` for `l < nstr` (DISORT's `GL`).
     pub gl: Vec<f64>,
-    /// `D(μ_i, μ_j)` and `D(μ_i, -μ_j)` (row-major `nn × nn`).
-    pub dp: Vec<f64>,
-    pub dm: Vec<f64>,
+    /// Cholesky factor `L` of `A` (row-major lower triangle) and the symmetric `B`.
+    la: Vec<f64>,
+    bm: Vec<f64>,
+    /// Work: `B L`, then `Lᵀ B L`.
+    t: Vec<f64>,
+    cmat: Vec<f64>,
+    /// Eigen-decomposition of `Lᵀ B L` (eigenvalues `k²` in the order of the eigenvectors).
+    eig: SymEigen,
+    /// `V = sqrt(μ_i c_i)`.
+    v: Vec<f64>,
+    w1: Vec<f64>,
+    w2: Vec<f64>,
 }
 
 /// Quadrature and Legendre data of one Fourier mode, shared by all layers.
@@ -53,9 +70,19 @@ pub struct ModeGeometry<'a> {
     pub lam0: &'a [f64],
 }
 
-#[inline]
-fn parity(l: usize, m: usize) -> f64 {
-    if (l + m) % 2 == 0 { 1.0 } else { -1.0 }
+fn numerical(message: String) -> RtError {
+    RtError::Numerical { message }
+}
+
+/// `x = L⁻ᵀ x` in place (`L` row-major lower triangular).
+fn solve_lt(la: &[f64], n: usize, x: &mut [f64]) {
+    for i in (0..n).rev() {
+        let mut v = x[i];
+        for k in i + 1..n {
+            v -= la[k * n + i] * x[k];
+        }
+        x[i] = v / la[i * n + i];
+    }
 }
 
 impl LayerMode {
@@ -72,31 +99,30 @@ impl LayerMode {
         self.gl.clear();
         self.gl
             .extend((0..nstr).map(|l| ssa_s * (2 * l + 1) as f64 * chi_s[l]));
-        // D(μi, ±μj) (without the weights), and the symmetric A (odd parity) and B (even parity)
-        self.dp.clear();
-        self.dp.resize(nn * nn, 0.0);
-        self.dm.clear();
-        self.dm.resize(nn * nn, 0.0);
-        let mut la = vec![0.0; nn * nn];
-        let mut bm = vec![0.0; nn * nn];
+        // the symmetric A (odd parity of l + m) and B (even parity)
+        let la = &mut self.la;
+        let bm = &mut self.bm;
+        la.clear();
+        la.resize(nn * nn, 0.0);
+        bm.clear();
+        bm.resize(nn * nn, 0.0);
+        let gl = &self.gl[m..];
         for i in 0..nn {
+            let li = &geo.lam[i * nstr + m..(i + 1) * nstr];
             for j in 0..=i {
+                let lj = &geo.lam[j * nstr + m..(j + 1) * nstr];
+                // l - m even at even offsets, odd at odd offsets
                 let (mut even, mut odd) = (0.0, 0.0);
-                let (li, lj) = (
-                    &geo.lam[i * nstr..(i + 1) * nstr],
-                    &geo.lam[j * nstr..(j + 1) * nstr],
-                );
-                for l in m..nstr {
-                    let t = self.gl[l] * li[l] * lj[l];
-                    if (l + m) % 2 == 0 {
-                        even += t;
-                    } else {
-                        odd += t;
-                    }
+                let mut it = gl
+                    .chunks_exact(2)
+                    .zip(li.chunks_exact(2).zip(lj.chunks_exact(2)));
+                for (g2, (a2, b2)) in &mut it {
+                    even += g2[0] * a2[0] * b2[0];
+                    odd += g2[1] * a2[1] * b2[1];
                 }
-                for (x, y) in [(i, j), (j, i)] {
-                    self.dp[x * nn + y] = 0.5 * (even + odd);
-                    self.dm[x * nn + y] = 0.5 * (even - odd);
+                if gl.len() % 2 == 1 {
+                    let r = gl.len() - 1;
+                    even += gl[r] * li[r] * lj[r];
                 }
                 let ss = (geo.c[i] * geo.c[j] / (geo.mu[i] * geo.mu[j])).sqrt();
                 let d = if i == j { 1.0 / geo.mu[i] } else { 0.0 };
@@ -112,11 +138,9 @@ impl LayerMode {
                 d -= la[j * nn + k] * la[j * nn + k];
             }
             if !(d > 0.0) {
-                return Err(RtError::Numerical {
-                    message: format!(
-                        "mode {m}: odd-parity matrix not positive definite (phase moments |chi_k| >= 1?)"
-                    ),
-                });
+                return Err(numerical(format!(
+                    "mode {m}: odd-parity matrix not positive definite (phase moments |chi_k| >= 1?)"
+                )));
             }
             let d = d.sqrt();
             la[j * nn + j] = d;
@@ -132,7 +156,9 @@ impl LayerMode {
             }
         }
         // C = Lᵀ B L (symmetric)
-        let mut t = vec![0.0; nn * nn]; // B L
+        let t = &mut self.t;
+        t.clear();
+        t.resize(nn * nn, 0.0); // B L
         for i in 0..nn {
             for j in 0..nn {
                 let mut v = 0.0;
@@ -142,52 +168,59 @@ impl LayerMode {
                 t[i * nn + j] = v;
             }
         }
-        let mut cmat = DMatrix::<f64>::zeros(nn, nn);
+        let cmat = &mut self.cmat;
+        cmat.clear();
+        cmat.resize(nn * nn, 0.0);
         for i in 0..nn {
             for j in 0..=i {
                 let mut v = 0.0;
                 for k in i..nn {
                     v += la[k * nn + i] * t[k * nn + j];
                 }
-                cmat[(i, j)] = v;
-                cmat[(j, i)] = v;
+                cmat[i * nn + j] = v;
+                cmat[j * nn + i] = v;
             }
         }
-        let eig = nalgebra::SymmetricEigen::new(cmat);
-        let u = &eig.eigenvectors;
+        self.eig
+            .decompose(cmat, nn)
+            .map_err(|_| numerical(format!("mode {m}: eigen-solver did not converge")))?;
+        let (k2, u) = (&self.eig.values, &self.eig.vectors);
         self.k.clear();
-        self.k
-            .extend(eig.eigenvalues.iter().map(|&v| v.max(0.0).sqrt()));
+        self.k.extend(k2.iter().map(|&v| v.max(0.0).sqrt()));
         // conservative pair: the smallest eigenvalue of mode 0
         let (jmin, k2min) =
-            eig.eigenvalues
-                .iter()
+            k2.iter()
                 .copied()
                 .enumerate()
                 .fold(
                     (0, f64::INFINITY),
                     |acc, (j, v)| if v < acc.1 { (j, v) } else { acc },
                 );
-        self.conservative = m == 0 && k2min < CONSERVATIVE_K2;
+        // The eigenvalues carry an absolute error of order ε·max k²; below that level `k²` is noise and
+        // the exponential pair would make the boundary system nearly singular. Exactly conservative
+        // layers (ω' = 1) have k = 0 in mode 0 whatever the round-off.
+        let k2max = k2.iter().fold(0.0f64, |a, &v| a.max(v));
+        let k2_noise = CONSERVATIVE_K2.max(K2_NOISE_EPS * f64::EPSILON * k2max);
+        self.conservative = m == 0 && (ssa_s >= 1.0 || k2min < k2_noise);
+        self.v.clear();
+        self.v
+            .extend((0..nn).map(|i| (geo.mu[i] * geo.c[i]).sqrt()));
         let n2 = 2 * nn;
         self.g.clear();
         self.g.resize(n2 * nn, 0.0);
-        let mut x = vec![0.0; nn];
+        let x = &mut self.w1;
         for j in 0..nn {
-            // x = L⁻ᵀ u_j (back substitution)
-            for i in (0..nn).rev() {
-                let mut v = u[(i, j)];
-                for k in i + 1..nn {
-                    v -= la[k * nn + i] * x[k];
-                }
-                x[i] = v / la[i * nn + i];
-            }
+            let uj = &u[j * nn..(j + 1) * nn];
+            // x = L⁻ᵀ u_j
+            x.clear();
+            x.extend_from_slice(uj);
+            solve_lt(la, nn, x);
             for i in 0..nn {
                 let mut sh = 0.0; // (L u_j)_i
                 for k in 0..=i {
-                    sh += la[i * nn + k] * u[(k, j)];
+                    sh += la[i * nn + k] * uj[k];
                 }
-                let v = (geo.mu[i] * geo.c[i]).sqrt();
+                let v = self.v[i];
                 let s = sh / v;
                 let d = -self.k[j] * x[i] / v;
                 self.g[j * n2 + i] = 0.5 * (s + d);
@@ -207,22 +240,18 @@ impl LayerMode {
                 self.g[d] = 1.0;
             }
             // h = (A⁻¹ r)_i / sqrt(c_i μ_i), r_i = sqrt(c_i μ_i)
-            let mut y: Vec<f64> = (0..nn).map(|i| (geo.c[i] * geo.mu[i]).sqrt()).collect();
+            let y = &mut self.w2;
+            y.clear();
+            y.extend_from_slice(&self.v);
             for i in 0..nn {
                 for k in 0..i {
                     y[i] -= la[i * nn + k] * y[k];
                 }
                 y[i] /= la[i * nn + i];
             }
-            for i in (0..nn).rev() {
-                for k in i + 1..nn {
-                    y[i] -= la[k * nn + i] * y[k];
-                }
-                y[i] /= la[i * nn + i];
-            }
+            solve_lt(la, nn, y);
             self.h.clear();
-            self.h
-                .extend((0..nn).map(|i| y[i] / (geo.c[i] * geo.mu[i]).sqrt()));
+            self.h.extend((0..nn).map(|i| y[i] / self.v[i]));
         }
         let mut res = f64::INFINITY;
         for &k in &self.k {
@@ -231,7 +260,8 @@ impl LayerMode {
         Ok(res)
     }
 
-    /// Solves for the beam particular solution `Z` with beam irradiance `fbeam` (normal to the beam).
+    /// Solves for the beam particular solution `Z` with beam irradiance `fbeam` (normal to the beam),
+    /// from the factors of the last [`homogeneous`](Self::homogeneous) call (see the module docs).
     pub fn particular(&mut self, geo: &ModeGeometry, fbeam: f64, umu0: f64) -> Result<(), RtError> {
         let (nn, nstr, m) = (geo.nn, geo.nstr, geo.m);
         let n2 = 2 * nn;
@@ -240,33 +270,172 @@ impl LayerMode {
         if fbeam == 0.0 || self.gl.iter().all(|&v| v == 0.0) {
             return Ok(());
         }
-        let mut mat = DMatrix::<f64>::zeros(n2, n2);
-        let mut rhs = DVector::<f64>::zeros(n2);
         let fac = fbeam / (4.0 * std::f64::consts::PI) * if m == 0 { 1.0 } else { 2.0 };
+        // p = s_i (X⁺ + X⁻)_i (even parity), q = s_i (X⁺ - X⁻)_i (odd), s_i = sqrt(c_i / μ_i)
+        let (p, q) = (&mut self.w1, &mut self.w2);
+        p.clear();
+        q.clear();
+        let gl = &self.gl[m..];
+        let l0 = &geo.lam0[m..nstr];
         for i in 0..nn {
-            let mut x = 0.0;
-            let mut xm = 0.0;
-            for l in m..nstr {
-                let t = self.gl[l] * geo.lam[i * nstr + l] * geo.lam0[l];
-                x += t;
-                xm += t * parity(l, m);
+            let li = &geo.lam[i * nstr + m..(i + 1) * nstr];
+            let (mut even, mut odd) = (0.0, 0.0);
+            for (r, ((g, a), b)) in gl.iter().zip(li).zip(l0).enumerate() {
+                if r % 2 == 0 {
+                    even += g * a * b;
+                } else {
+                    odd += g * a * b;
+                }
             }
-            rhs[i] = fac * x;
-            rhs[nn + i] = fac * xm;
-            for j in 0..nn {
-                let dp = self.dp[i * nn + j] * geo.c[j];
-                let dm = self.dm[i * nn + j] * geo.c[j];
-                let diag = if i == j { 1.0 } else { 0.0 };
-                mat[(i, j)] = diag * (1.0 + geo.mu[i] / umu0) - dp;
-                mat[(i, nn + j)] = -dm;
-                mat[(nn + i, j)] = -dm;
-                mat[(nn + i, nn + j)] = diag * (1.0 - geo.mu[i] / umu0) - dp;
+            let s = (geo.c[i] / geo.mu[i]).sqrt();
+            p.push(2.0 * fac * even * s);
+            q.push(2.0 * fac * odd * s);
+        }
+        let (la, bm, u, k2) = (&self.la, &self.bm, &self.eig.vectors, &self.eig.values);
+        // r = p - μ0 B q, then y = Lᵀ r into `t[..nn]`
+        let y = &mut self.t;
+        y.clear();
+        y.resize(2 * nn, 0.0);
+        for i in 0..nn {
+            let bq: f64 = bm[i * nn..(i + 1) * nn]
+                .iter()
+                .zip(q.iter())
+                .map(|(b, x)| b * x)
+                .sum();
+            y[nn + i] = p[i] - umu0 * bq;
+        }
+        for i in 0..nn {
+            let mut v = 0.0;
+            for k in i..nn {
+                v += la[k * nn + i] * y[nn + k];
+            }
+            y[i] = v;
+        }
+        // w = U diag(1/(1 - μ0² k²)) Uᵀ y
+        let w = &mut self.cmat;
+        w.clear();
+        w.resize(nn, 0.0);
+        for j in 0..nn {
+            let uj = &u[j * nn..(j + 1) * nn];
+            let a: f64 = uj.iter().zip(&y[..nn]).map(|(x, z)| x * z).sum::<f64>()
+                / (1.0 - umu0 * umu0 * k2[j]);
+            for (wi, x) in w.iter_mut().zip(uj) {
+                *wi += a * x;
             }
         }
-        let sol = mat.lu().solve(&rhs).ok_or_else(|| RtError::Numerical {
-            message: format!("mode {m}: singular beam particular-solution system"),
-        })?;
-        self.z.copy_from_slice(sol.as_slice());
+        // D~ = μ0 L⁻ᵀ w, S~ = μ0 (q - L Lᵀ D~)
+        solve_lt(la, nn, w);
+        for wi in w.iter_mut() {
+            *wi *= umu0;
+        }
+        for i in 0..nn {
+            let mut v = 0.0;
+            for k in i..nn {
+                v += la[k * nn + i] * w[k];
+            }
+            y[i] = v; // Lᵀ D~
+        }
+        for i in 0..nn {
+            let mut ld = 0.0;
+            for k in 0..=i {
+                ld += la[i * nn + k] * y[k];
+            }
+            let s = umu0 * (q[i] - ld) / self.v[i];
+            let d = w[i] / self.v[i];
+            self.z[i] = 0.5 * (s + d);
+            self.z[nn + i] = 0.5 * (s - d);
+        }
+        if self.z.iter().any(|v| !v.is_finite()) {
+            return Err(numerical(format!(
+                "mode {m}: singular beam particular-solution system"
+            )));
+        }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::legendre::assoc_legendre;
+    use crate::quadrature::double_gauss;
+
+    /// Residual of the full `2nn` beam system (the form DISORT solves by LU) for the reduced solution.
+    fn residual(nstr: usize, m: usize, ssa: f64, chi: &[f64], umu0: f64) -> f64 {
+        let nn = nstr / 2;
+        let (mu, c) = double_gauss(nn);
+        let mut lam = vec![0.0; nn * nstr];
+        for i in 0..nn {
+            assoc_legendre(m, nstr - 1, mu[i], &mut lam[i * nstr..(i + 1) * nstr]);
+        }
+        let mut lam0 = vec![0.0; nstr];
+        assoc_legendre(m, nstr - 1, -umu0, &mut lam0);
+        let geo = ModeGeometry {
+            m,
+            nn,
+            nstr,
+            mu: &mu,
+            c: &c,
+            lam: &lam,
+            lam0: &lam0,
+        };
+        let mut lm = LayerMode::default();
+        lm.homogeneous(&geo, ssa, chi, umu0).unwrap();
+        lm.particular(&geo, 1.0, umu0).unwrap();
+        let fac = 1.0 / (4.0 * std::f64::consts::PI) * if m == 0 { 1.0 } else { 2.0 };
+        let d = |i: usize, j: usize, sj: f64| -> f64 {
+            (m..nstr)
+                .map(|l| {
+                    let p = if (l + m) % 2 == 0 { 1.0 } else { sj };
+                    0.5 * lm.gl[l] * lam[i * nstr + l] * lam[j * nstr + l] * p
+                })
+                .sum()
+        };
+        let mut worst: f64 = 0.0;
+        let zmax = lm.z.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        for (sgn, off) in [(1.0, 0), (-1.0, nn)] {
+            for i in 0..nn {
+                // row for direction sgn*μ_i
+                let x: f64 = (m..nstr)
+                    .map(|l| {
+                        let p = if (l + m) % 2 == 0 { 1.0 } else { sgn };
+                        lm.gl[l] * lam[i * nstr + l] * lam0[l] * p
+                    })
+                    .sum();
+                let mut v = (1.0 + sgn * mu[i] / umu0) * lm.z[off + i] - fac * x;
+                for j in 0..nn {
+                    // D(sgn μ_i, μ_j) and D(sgn μ_i, -μ_j)
+                    let (dp, dm) = (d(i, j, sgn), d(i, j, -sgn));
+                    v -= c[j] * (dp * lm.z[j] + dm * lm.z[nn + j]);
+                }
+                worst = worst.max(v.abs() / zmax.max(1e-300));
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn reduced_particular_solution_solves_the_full_system() {
+        let hg: Vec<f64> = (0..64).map(|k| 0.8f64.powi(k)).collect();
+        let iso = {
+            let mut v = vec![0.0; 64];
+            v[0] = 1.0;
+            v
+        };
+        for &(nstr, m, ssa, umu0) in &[
+            (16usize, 0usize, 1.0, 0.1),
+            (16, 0, 0.9, 0.5),
+            (16, 3, 0.9, 0.5),
+            (32, 0, 0.999999, 0.8),
+            (4, 1, 0.5, 0.3),
+        ] {
+            for chi in [&hg, &iso] {
+                let r = residual(nstr, m, ssa, &chi[..nstr], umu0);
+                assert!(
+                    r < 1e-12,
+                    "nstr={nstr} m={m} ssa={ssa} umu0={umu0}: residual {r:e}"
+                );
+            }
+        }
     }
 }

@@ -43,6 +43,7 @@ pub mod phase;
 pub mod problem;
 pub mod quadrature;
 pub mod solver;
+pub mod symeig;
 
 pub use problem::{Layer, OutputMode, PhaseFunction, Problem, Solution};
 pub use solver::Solver;

@@ -97,11 +97,15 @@ fn invalid(field: impl Into<String>, message: impl Into<String>) -> RtError {
     }
 }
 
-fn check_finite(field: &str, v: f64) -> Result<(), RtError> {
+/// `field` names the value; it is built only when the check fails (validation runs on every solve).
+fn check_finite<S: Into<String>>(field: impl FnOnce() -> S, v: f64) -> Result<(), RtError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(invalid(field, format!("must be a finite number, got {v}")))
+        Err(invalid(
+            field(),
+            format!("must be a finite number, got {v}"),
+        ))
     }
 }
 
@@ -122,14 +126,14 @@ impl Problem {
         }
         for (i, l) in self.layers.iter().enumerate() {
             let f = |name: &str| format!("layers[{i}].{name}");
-            check_finite(&f("dtau"), l.dtau)?;
+            check_finite(|| f("dtau"), l.dtau)?;
             if l.dtau < 0.0 {
                 return Err(invalid(
                     f("dtau"),
                     format!("optical thickness must be >= 0, got {}", l.dtau),
                 ));
             }
-            check_finite(&f("ssa"), l.ssa)?;
+            check_finite(|| f("ssa"), l.ssa)?;
             if !(0.0..=1.0).contains(&l.ssa) {
                 return Err(invalid(
                     f("ssa"),
@@ -139,7 +143,7 @@ impl Problem {
             match &l.phase {
                 PhaseFunction::Isotropic | PhaseFunction::Rayleigh => {}
                 PhaseFunction::HenyeyGreenstein { g } => {
-                    check_finite(&f("phase.g"), *g)?;
+                    check_finite(|| f("phase.g"), *g)?;
                     if g.abs() >= 1.0 {
                         return Err(invalid(
                             f("phase.g"),
@@ -168,7 +172,7 @@ impl Problem {
                 }
             }
         }
-        check_finite("umu0", self.umu0)?;
+        check_finite(|| "umu0", self.umu0)?;
         if !(self.umu0 > 0.0 && self.umu0 <= 1.0) {
             return Err(invalid(
                 "umu0",
@@ -178,14 +182,14 @@ impl Problem {
                 ),
             ));
         }
-        check_finite("phi0", self.phi0_deg)?;
+        check_finite(|| "phi0", self.phi0_deg)?;
         for (name, v) in [("fbeam", self.fbeam), ("fisot", self.fisot)] {
-            check_finite(name, v)?;
+            check_finite(|| name, v)?;
             if v < 0.0 {
                 return Err(invalid(name, format!("illumination must be >= 0, got {v}")));
             }
         }
-        check_finite("albedo", self.albedo)?;
+        check_finite(|| "albedo", self.albedo)?;
         if !(0.0..=1.0).contains(&self.albedo) {
             return Err(invalid(
                 "albedo",
@@ -200,7 +204,7 @@ impl Problem {
             ));
         }
         for (i, &t) in self.utau.iter().enumerate() {
-            check_finite(&format!("utau[{i}]"), t)?;
+            check_finite(|| format!("utau[{i}]"), t)?;
             if t < 0.0 || t > total * (1.0 + 1e-12) + 1e-300 {
                 return Err(invalid(
                     format!("utau[{i}]"),
@@ -216,7 +220,7 @@ impl Problem {
                 ));
             }
             for (i, &u) in self.umu.iter().enumerate() {
-                check_finite(&format!("umu[{i}]"), u)?;
+                check_finite(|| format!("umu[{i}]"), u)?;
                 if u == 0.0 || u.abs() > 1.0 {
                     return Err(invalid(
                         format!("umu[{i}]"),
@@ -225,7 +229,7 @@ impl Problem {
                 }
             }
             for (i, &p) in self.phi_deg.iter().enumerate() {
-                check_finite(&format!("phi[{i}]"), p)?;
+                check_finite(|| format!("phi[{i}]"), p)?;
             }
         }
         if let Some(n) = self.nmom

@@ -39,8 +39,6 @@ pub struct Solver {
     lam: Vec<f64>,
     lam0: Vec<f64>,
     lam_u: Vec<f64>,
-    /// Per-layer Legendre projections of the solution vectors (user-angle source function).
-    proj: Vec<f64>,
     amp: Vec<f64>,
     quad_i: Vec<f64>,
     vals: Vec<f64>,
@@ -54,6 +52,9 @@ pub struct Solver {
     phasm: Vec<f64>,
     omega: Vec<f64>,
     omega_s: Vec<f64>,
+    rcol: Vec<f64>,
+    /// Per user angle: `Σ_l w_l Λ_l(μ_u) Λ_l(μ_i)` split by parity (source-function projections).
+    yproj: Vec<f64>,
 }
 
 impl Solver {
@@ -271,7 +272,7 @@ impl Solver {
         let nn = self.nn;
         let n2 = 2 * nn;
         let lm = &self.modes[lc];
-        out.clear();
+        // every entry is written below: only grow the buffer, never clear it
         out.resize(n2 * n2, 0.0);
         for j in 0..nn {
             let g = &lm.g[j * n2..(j + 1) * n2];
@@ -350,17 +351,22 @@ impl Solver {
         self.column_values(lc, dtl, 0.0, &mut vals);
         let eb = (-self.taucp[nl] / umu0).exp();
         let refl = if m0 { 2.0 * albedo } else { 0.0 };
+        // reflected part of each column: 2A Σ_l c_l μ_l I(-μ_l) (the same for every upward direction)
+        let mut rcol = std::mem::take(&mut self.rcol);
+        rcol.clear();
+        for col in 0..n2 {
+            let cv = &vals[col * n2 + nn..(col + 1) * n2];
+            let f: f64 = if refl != 0.0 {
+                (0..nn).map(|l| self.c[l] * self.mu[l] * cv[l]).sum()
+            } else {
+                0.0
+            };
+            rcol.push(refl * f);
+        }
         for i in 0..nn {
             let r = nn + n2 * lc + i;
             for col in 0..n2 {
-                let cv = &vals[col * n2..(col + 1) * n2];
-                let mut v = cv[i];
-                if refl != 0.0 {
-                    for l in 0..nn {
-                        v -= refl * self.c[l] * self.mu[l] * cv[nn + l];
-                    }
-                }
-                band.set(r, n2 * lc + col, v);
+                band.set(r, n2 * lc + col, vals[col * n2 + i] - rcol[col]);
             }
             let z = &self.modes[lc].z;
             let mut zr = z[i];
@@ -378,6 +384,7 @@ impl Solver {
         }
         self.vals = vals;
         self.vals2 = vals2;
+        self.rcol = rcol;
         let res = band.factor();
         if res.is_ok() {
             band.solve(&mut self.x);
@@ -393,25 +400,36 @@ impl Solver {
 
     /// Discrete-ordinate intensities of the current mode at scaled depth `t` in layer `lc` into `quad_i`.
     fn quad_intensity(&mut self, lc: usize, t: f64, umu0: f64) {
-        let n2 = 2 * self.nn;
+        let nn = self.nn;
+        let n2 = 2 * nn;
         let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
         let (ta, tb) = ((t - a).max(0.0), (b - t).max(0.0));
         let eb = (-t / umu0).exp();
-        let mut qi = std::mem::take(&mut self.quad_i);
-        let mut vals = std::mem::take(&mut self.vals);
-        self.column_values(lc, ta, tb, &mut vals);
+        let lm = &self.modes[lc];
+        let x = &self.x[n2 * lc..n2 * (lc + 1)];
+        let qi = &mut self.quad_i;
         qi.clear();
-        qi.extend(self.modes[lc].z.iter().map(|z| z * eb));
-        for col in 0..n2 {
-            let xc = self.x[n2 * lc + col];
-            if xc != 0.0 {
-                for (q, v) in qi.iter_mut().zip(&vals[col * n2..(col + 1) * n2]) {
-                    *q += xc * v;
+        qi.extend(lm.z.iter().map(|z| z * eb));
+        let (qu, qd) = qi.split_at_mut(nn);
+        for j in 0..nn {
+            let g = &lm.g[j * n2..(j + 1) * n2];
+            let (xt, xb) = (x[j], x[nn + j]);
+            if lm.conservative && j == 0 {
+                // columns 1 and (t - a) ± h
+                for i in 0..nn {
+                    qu[i] += xt + xb * (ta + lm.h[i]);
+                    qd[i] += xt + xb * (ta - lm.h[i]);
                 }
+                continue;
+            }
+            let (ct, cb) = (xt * (-lm.k[j] * ta).exp(), xb * (-lm.k[j] * tb).exp());
+            let (gu, gd) = g.split_at(nn);
+            // the -k solution has the hemispheres swapped
+            for i in 0..nn {
+                qu[i] += ct * gu[i] + cb * gd[i];
+                qd[i] += ct * gd[i] + cb * gu[i];
             }
         }
-        self.vals = vals;
-        self.quad_i = qi;
     }
 
     fn fluxes(&mut self, p: &Problem, umu0: f64, out: &mut Solution) {
@@ -448,38 +466,6 @@ impl Solver {
         let n2 = 2 * nn;
         let nl = p.layers.len();
         let m0 = m == 0;
-        let par = |l: usize| if (l + m) % 2 == 0 { 1.0 } else { -1.0 };
-        // Legendre projections per layer: [j][l] for the nn eigenvectors, then Z, then h (conservative).
-        let np = (nn + 2) * nstr;
-        self.proj.clear();
-        self.proj.resize(np * nl, 0.0);
-        for lc in 0..nl {
-            let lm = &self.modes[lc];
-            let base = np * lc;
-            for l in m..nstr {
-                let pa = par(l);
-                for j in 0..nn {
-                    let mut s = 0.0;
-                    for i in 0..nn {
-                        s += self.c[i]
-                            * self.lam[i * nstr + l]
-                            * (lm.g[j * n2 + i] + pa * lm.g[j * n2 + nn + i]);
-                    }
-                    self.proj[base + j * nstr + l] = s;
-                }
-                let mut sz = 0.0;
-                let mut sh = 0.0;
-                for i in 0..nn {
-                    let w = self.c[i] * self.lam[i * nstr + l];
-                    sz += w * (lm.z[i] + pa * lm.z[nn + i]);
-                    if lm.conservative {
-                        sh += w * lm.h[i] * (1.0 - pa);
-                    }
-                }
-                self.proj[base + nn * nstr + l] = sz;
-                self.proj[base + (nn + 1) * nstr + l] = sh;
-            }
-        }
         // Ground-leaving and sky radiance of the mode (isotropic, so only m = 0).
         let mut ibot = 0.0;
         if m0 && albedo > 0.0 {
@@ -501,38 +487,62 @@ impl Solver {
         for iu in 0..p.umu.len() {
             let umu = p.umu[iu];
             let lu_ = &self.lam_u[iu * nstr..(iu + 1) * nstr];
-            // source amplitudes per layer
+            // Source amplitudes per layer. With `w_l = ½ ω'(2l+1)χ'_l Λ_l(μ_u)` and the parity-split
+            // sums `y±_i = Σ_l w_l (±1)^{l+m} Λ_l(μ_i)`, the source of column `G⁺_j` is
+            // `Σ_i c_i (G⁺_j(μ_i) y⁺_i + G⁺_j(-μ_i) y⁻_i)` (hemispheres swapped for the `-k_j` column).
             self.amp.clear();
             self.amp.resize(na * nl, 0.0);
             for lc in 0..nl {
                 let lm = &self.modes[lc];
-                let base = np * lc;
                 let ab = na * lc;
+                let y = &mut self.yproj;
+                y.clear();
+                y.resize(n2, 0.0);
                 let mut xs = 0.0;
-                let mut gh = 0.0;
-                for l in m..nstr {
-                    let w = 0.5 * lm.gl[l] * lu_[l];
-                    if w == 0.0 {
-                        continue;
+                let gl = &lm.gl[m..nstr];
+                let lu_m = &lu_[m..nstr];
+                for i in 0..nn {
+                    let li = &self.lam[i * nstr + m..(i + 1) * nstr];
+                    let (mut even, mut odd) = (0.0, 0.0);
+                    let mut it = gl
+                        .chunks_exact(2)
+                        .zip(lu_m.chunks_exact(2).zip(li.chunks_exact(2)));
+                    for (g2, (u2, l2)) in &mut it {
+                        even += g2[0] * u2[0] * l2[0];
+                        odd += g2[1] * u2[1] * l2[1];
                     }
-                    let pa = par(l);
-                    for j in 0..nn {
-                        let pj = self.proj[base + j * nstr + l];
-                        self.amp[ab + j] += w * pj;
-                        self.amp[ab + nn + j] += w * pa * pj;
+                    if gl.len() % 2 == 1 {
+                        let r = gl.len() - 1;
+                        even += gl[r] * lu_m[r] * li[r];
                     }
-                    self.amp[ab + n2] += w * self.proj[base + nn * nstr + l];
-                    gh += w * self.proj[base + (nn + 1) * nstr + l];
-                    xs += lm.gl[l] * lu_[l] * self.lam0[l];
+                    // weights c_i folded in
+                    y[i] = 0.5 * self.c[i] * (even + odd);
+                    y[nn + i] = 0.5 * self.c[i] * (even - odd);
                 }
-                self.amp[ab + n2] += fac * xs;
-                self.amp[ab + n2 + 1] = gh;
+                for ((g, u), l0) in gl.iter().zip(lu_m).zip(&self.lam0[m..nstr]) {
+                    xs += g * u * l0;
+                }
+                let (yp, ym) = y.split_at(nn);
+                for j in 0..nn {
+                    let (gu, gd) = lm.g[j * n2..(j + 1) * n2].split_at(nn);
+                    let (mut at, mut abt) = (0.0, 0.0);
+                    for i in 0..nn {
+                        at += gu[i] * yp[i] + gd[i] * ym[i];
+                        abt += gu[i] * ym[i] + gd[i] * yp[i];
+                    }
+                    self.amp[ab + j] = at;
+                    self.amp[ab + nn + j] = abt;
+                }
+                let (zu, zd) = lm.z.split_at(nn);
+                let sz: f64 = (0..nn).map(|i| zu[i] * yp[i] + zd[i] * ym[i]).sum();
+                self.amp[ab + n2] = sz + fac * xs;
                 for j in 0..n2 {
                     self.amp[ab + j] *= self.x[n2 * lc + j];
                 }
                 // conservative: bottom column 0 is (t - a)·1 + h; the "1" part got the amplitude of
-                // top column 0 above (its odd-parity projections vanish), the "h" part is `gh`.
+                // top column 0 above, the "h" part is `gh`.
                 if lm.conservative {
+                    let gh: f64 = (0..nn).map(|i| lm.h[i] * (yp[i] - ym[i])).sum();
                     self.amp[ab + n2 + 1] = gh * self.x[n2 * lc + nn];
                 }
             }

@@ -1,0 +1,320 @@
+//! Eigen-decomposition of a small dense real symmetric matrix: Householder reduction to tridiagonal
+//! form and the implicit-shift QL iteration (EISPACK `tred2`/`tql2`, as in JAMA), on flat row-major
+//! buffers that the caller keeps between calls, so the solver's hot path does not allocate.
+//!
+//! For the `nstr/2 ≤ 32` matrices of the discrete-ordinate eigenproblem this costs about
+//! `(8/3 + 6) n³` flops, a third of the instructions of the general-purpose `nalgebra::SymmetricEigen`
+//! (which allocates and works through generic storage).
+
+/// Reusable work space and result of [`SymEigen::decompose`].
+#[derive(Debug, Clone, Default)]
+pub struct SymEigen {
+    n: usize,
+    /// Eigenvalues (unsorted).
+    pub values: Vec<f64>,
+    /// Eigenvectors as rows: component `k` of eigenvector `j` at `vectors[j * n + k]` (orthonormal).
+    pub vectors: Vec<f64>,
+    v: Vec<f64>,
+    e: Vec<f64>,
+}
+
+/// The QL iteration did not converge (cannot happen for finite symmetric input).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NoConvergence;
+
+/// QL iterations allowed per eigenvalue (two or three are typical).
+const MAX_ITER: usize = 60;
+
+impl SymEigen {
+    /// Decomposes the symmetric `n × n` matrix `a` (row-major; only symmetry is assumed, both triangles
+    /// are read).
+    pub fn decompose(&mut self, a: &[f64], n: usize) -> Result<(), NoConvergence> {
+        self.n = n;
+        self.v.clear();
+        self.v.extend_from_slice(&a[..n * n]);
+        self.values.clear();
+        self.values.resize(n, 0.0);
+        self.e.clear();
+        self.e.resize(n, 0.0);
+        if n == 0 {
+            self.vectors.clear();
+            return Ok(());
+        }
+        self.tred2();
+        // transpose so that the rotations of tql2 touch contiguous rows
+        self.vectors.clear();
+        self.vectors.resize(n * n, 0.0);
+        for i in 0..n {
+            for j in 0..n {
+                self.vectors[j * n + i] = self.v[i * n + j];
+            }
+        }
+        self.tql2()
+    }
+
+    /// Householder tridiagonalisation; `v` becomes the accumulated transformation (columns),
+    /// `values` the diagonal and `e[1..]` the sub-diagonal.
+    fn tred2(&mut self) {
+        let n = self.n;
+        let (v, d, e) = (&mut self.v, &mut self.values, &mut self.e);
+        for j in 0..n {
+            d[j] = v[(n - 1) * n + j];
+        }
+        for i in (1..n).rev() {
+            let mut scale = 0.0;
+            let mut h = 0.0;
+            for dk in &d[..i] {
+                scale += dk.abs();
+            }
+            if scale == 0.0 {
+                e[i] = d[i - 1];
+                for j in 0..i {
+                    d[j] = v[(i - 1) * n + j];
+                    v[i * n + j] = 0.0;
+                    v[j * n + i] = 0.0;
+                }
+            } else {
+                for dk in &mut d[..i] {
+                    *dk /= scale;
+                    h += *dk * *dk;
+                }
+                let mut f = d[i - 1];
+                let mut g = h.sqrt();
+                if f > 0.0 {
+                    g = -g;
+                }
+                e[i] = scale * g;
+                h -= f * g;
+                d[i - 1] = f - g;
+                for ej in &mut e[..i] {
+                    *ej = 0.0;
+                }
+                for j in 0..i {
+                    f = d[j];
+                    v[j * n + i] = f;
+                    g = e[j] + v[j * n + j] * f;
+                    for k in j + 1..i {
+                        g += v[k * n + j] * d[k];
+                        e[k] += v[k * n + j] * f;
+                    }
+                    e[j] = g;
+                }
+                f = 0.0;
+                for j in 0..i {
+                    e[j] /= h;
+                    f += e[j] * d[j];
+                }
+                let hh = f / (h + h);
+                for j in 0..i {
+                    e[j] -= hh * d[j];
+                }
+                for j in 0..i {
+                    f = d[j];
+                    g = e[j];
+                    for k in j..i {
+                        v[k * n + j] -= f * e[k] + g * d[k];
+                    }
+                    d[j] = v[(i - 1) * n + j];
+                    v[i * n + j] = 0.0;
+                }
+            }
+            d[i] = h;
+        }
+        // accumulate the transformations
+        for i in 0..n - 1 {
+            v[(n - 1) * n + i] = v[i * n + i];
+            v[i * n + i] = 1.0;
+            let h = d[i + 1];
+            if h != 0.0 {
+                for k in 0..=i {
+                    d[k] = v[k * n + i + 1] / h;
+                }
+                for j in 0..=i {
+                    let mut g = 0.0;
+                    for k in 0..=i {
+                        g += v[k * n + i + 1] * v[k * n + j];
+                    }
+                    for k in 0..=i {
+                        v[k * n + j] -= g * d[k];
+                    }
+                }
+            }
+            for k in 0..=i {
+                v[k * n + i + 1] = 0.0;
+            }
+        }
+        for j in 0..n {
+            d[j] = v[(n - 1) * n + j];
+            v[(n - 1) * n + j] = 0.0;
+        }
+        v[(n - 1) * n + n - 1] = 1.0;
+        e[0] = 0.0;
+    }
+
+    /// Implicit QL on the tridiagonal matrix; rotations applied to the rows of `vectors`.
+    fn tql2(&mut self) -> Result<(), NoConvergence> {
+        let n = self.n;
+        let (w, d, e) = (&mut self.vectors, &mut self.values, &mut self.e);
+        for i in 1..n {
+            e[i - 1] = e[i];
+        }
+        e[n - 1] = 0.0;
+        let mut f = 0.0;
+        let mut tst1: f64 = 0.0;
+        let eps = f64::EPSILON;
+        for l in 0..n {
+            tst1 = tst1.max(d[l].abs() + e[l].abs());
+            let mut m = l;
+            while m < n - 1 && e[m].abs() > eps * tst1 {
+                m += 1;
+            }
+            if m > l {
+                let mut iter = 0;
+                loop {
+                    iter += 1;
+                    if iter > MAX_ITER {
+                        return Err(NoConvergence);
+                    }
+                    let mut g = d[l];
+                    let mut p = (d[l + 1] - g) / (2.0 * e[l]);
+                    let mut r = (p * p + 1.0).sqrt();
+                    if p < 0.0 {
+                        r = -r;
+                    }
+                    d[l] = e[l] / (p + r);
+                    d[l + 1] = e[l] * (p + r);
+                    let dl1 = d[l + 1];
+                    let mut h = g - d[l];
+                    for di in &mut d[l + 2..n] {
+                        *di -= h;
+                    }
+                    f += h;
+                    p = d[m];
+                    let mut c = 1.0;
+                    let mut c2 = c;
+                    let mut c3 = c;
+                    let el1 = e[l + 1];
+                    let mut s = 0.0;
+                    let mut s2 = 0.0;
+                    for i in (l..m).rev() {
+                        c3 = c2;
+                        c2 = c;
+                        s2 = s;
+                        g = c * e[i];
+                        h = c * p;
+                        r = (p * p + e[i] * e[i]).sqrt();
+                        e[i + 1] = s * r;
+                        s = e[i] / r;
+                        c = p / r;
+                        p = c * d[i] - s * g;
+                        d[i + 1] = h + s * (c * g + s * d[i]);
+                        let (lo, hi) = w.split_at_mut((i + 1) * n);
+                        let wi = &mut lo[i * n..];
+                        let wi1 = &mut hi[..n];
+                        for (a, b) in wi.iter_mut().zip(wi1.iter_mut()) {
+                            let hb = *b;
+                            *b = s * *a + c * hb;
+                            *a = c * *a - s * hb;
+                        }
+                    }
+                    p = -s * s2 * c3 * el1 * e[l] / dl1;
+                    e[l] = s * p;
+                    d[l] = c * p;
+                    if e[l].abs() <= eps * tst1 {
+                        break;
+                    }
+                }
+            }
+            d[l] += f;
+            e[l] = 0.0;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(a: &[f64], n: usize) {
+        let mut s = SymEigen::default();
+        s.decompose(a, n).unwrap();
+        let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        for j in 0..n {
+            let x = &s.vectors[j * n..(j + 1) * n];
+            // A x = λ x
+            for i in 0..n {
+                let ax: f64 = (0..n).map(|k| a[i * n + k] * x[k]).sum();
+                assert!(
+                    (ax - s.values[j] * x[i]).abs() < 1e-12 * scale * n as f64,
+                    "n={n} residual"
+                );
+            }
+            // orthonormal
+            for jj in 0..n {
+                let y = &s.vectors[jj * n..(jj + 1) * n];
+                let dot: f64 = x.iter().zip(y).map(|(p, q)| p * q).sum();
+                let want = if j == jj { 1.0 } else { 0.0 };
+                assert!(
+                    (dot - want).abs() < 1e-12 * n as f64,
+                    "n={n} orthonormality"
+                );
+            }
+        }
+        // eigenvalues equal nalgebra's
+        let m = nalgebra::DMatrix::from_row_slice(n, n, a);
+        let mut ours = s.values.clone();
+        let mut theirs: Vec<f64> = nalgebra::SymmetricEigen::new(m)
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        ours.sort_by(f64::total_cmp);
+        theirs.sort_by(f64::total_cmp);
+        for (x, y) in ours.iter().zip(&theirs) {
+            assert!(
+                (x - y).abs() < 1e-12 * scale * n as f64,
+                "n={n} eigenvalue {x} vs {y}"
+            );
+        }
+    }
+
+    #[test]
+    fn random_symmetric_matrices() {
+        let mut st = 987654321u64;
+        let mut rnd = || {
+            st = st
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((st >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for n in [1usize, 2, 3, 5, 8, 16, 32, 64] {
+            let mut a = vec![0.0; n * n];
+            for i in 0..n {
+                for j in 0..=i {
+                    let v = rnd();
+                    a[i * n + j] = v;
+                    a[j * n + i] = v;
+                }
+            }
+            check(&a, n);
+        }
+    }
+
+    #[test]
+    fn diagonal_degenerate_and_zero() {
+        // already diagonal with a repeated eigenvalue, and the zero matrix
+        let a = [2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, -1.0];
+        check(&a, 3);
+        check(&[0.0; 16], 4);
+        // graded entries (as 1/μ for μ near 0)
+        let n = 6;
+        let mut g = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                g[i * n + j] = if i == j { 10f64.powi(i as i32) } else { 1e-3 };
+            }
+        }
+        check(&g, n);
+    }
+}
