@@ -64,6 +64,20 @@ pub struct PathSettings {
     pub rr_depth: u32,
     /// Trace an extra cosine-distributed visibility ray at the first vertex (sky-view factor layer).
     pub sky_view_ray: bool,
+    /// How the sky dome is sampled.
+    pub sky_sampling: SkySampling,
+}
+
+/// Strategy for the sky dome's light at a surface vertex. Both are unbiased estimators of the same
+/// integral ∫ f L cosθ dω; their agreement is a test of the dome's sampler and pdf.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SkySampling {
+    /// Importance sampling of the dome (∝ L cosθ per cell) combined with BRDF sampling by MIS.
+    #[default]
+    Importance,
+    /// BRDF sampling only (cosine sampling on diffuse vertices): the dome is looked up, never sampled.
+    Brdf,
 }
 
 /// What the first surface vertex saw (for the auxiliary layers).
@@ -72,6 +86,20 @@ pub struct PrimaryAux {
     pub sky_visible: f64,
     pub sun_visible: f64,
     pub cos_incidence: f64,
+    /// Σ w·DOP and Σ w over the sky samples of the first vertex, w the sample's band-mean radiance
+    /// contribution: their ratio is the degree of polarisation of the sky light reaching the surface.
+    pub sky_dop_weighted: f64,
+    pub sky_weight: f64,
+}
+
+impl PrimaryAux {
+    fn add_sky(&mut self, dop: f64, radiance: &[f64], k: f64) {
+        let w = crate::spectrum::mean(radiance) * k;
+        if w.is_finite() && w > 0.0 {
+            self.sky_dop_weighted += w * dop;
+            self.sky_weight += w;
+        }
+    }
 }
 
 impl Scene {
@@ -160,7 +188,11 @@ impl Scene {
                 // One ray for the sky and the terrain-reflected light: drawn from the sky sampler (∝ L cosθ)
                 // with probability P_SKY, else cosine-weighted over the local hemisphere (so terrain below the
                 // horizon and dark sky regions are reached too); weighted by the mixture pdf.
-                let wi_w = if rng.random::<f64>() < P_SKY {
+                let p_sky = match settings.sky_sampling {
+                    SkySampling::Importance => P_SKY,
+                    SkySampling::Brdf => 0.0,
+                };
+                let wi_w = if rng.random::<f64>() < p_sky {
                     self.sky
                         .sample([rng.random(), rng.random(), rng.random()])
                         .0
@@ -171,20 +203,27 @@ impl Scene {
                 if wi.z <= 0.0 {
                     break;
                 }
-                let pdf =
-                    P_SKY * self.sky.pdf(wi_w) + (1.0 - P_SKY) * wi.z * std::f64::consts::FRAC_1_PI;
+                let pdf = if p_sky > 0.0 {
+                    p_sky * self.sky.pdf(wi_w) + (1.0 - p_sky) * wi.z * std::f64::consts::FRAC_1_PI
+                } else {
+                    wi.z * std::f64::consts::FRAC_1_PI
+                };
                 (wi_w, brdf.eval(wo, wi).scaled(wi.z), pdf)
             } else {
                 // Glossy: NEE of the sky (MIS) plus BRDF sampling that also collects sky and sun (MIS).
+                let nee_sky = settings.sky_sampling == SkySampling::Importance;
                 let (wi_w, cell, pdf_l) =
                     self.sky.sample([rng.random(), rng.random(), rng.random()]);
                 let wi = frame.to_local(wi_w);
-                if wi.z > 0.0 && pdf_l > 0.0 {
+                if nee_sky && wi.z > 0.0 && pdf_l > 0.0 {
                     let f = brdf.eval(wo, wi);
                     if !f.is_zero() {
                         counts.shadow += 1;
                         if self.accel.unoccluded(origin, wi_w, f64::INFINITY) {
                             let w = power_heuristic(pdf_l, brdf.pdf(wo, wi));
+                            if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
+                                a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), w / pdf_l);
+                            }
                             add_reflected(
                                 acc,
                                 t_in,
@@ -211,11 +250,14 @@ impl Scene {
                 let k = 1.0 / pdf;
                 if wi_w.z > 0.0 {
                     let cell = self.sky.cell_of(wi_w);
-                    let w = if diffuse {
+                    let w = if diffuse || settings.sky_sampling == SkySampling::Brdf {
                         1.0
                     } else {
                         power_heuristic(pdf, self.sky.pdf(wi_w))
                     };
+                    if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
+                        a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), k * w);
+                    }
                     add_reflected(acc, t_in, rho, f, self.sky.radiance(cell), k * w);
                     if !diffuse && self.sun.contains(wi_w) {
                         let w = power_heuristic(pdf, self.sun.pdf());

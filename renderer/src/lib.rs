@@ -30,6 +30,7 @@ pub use adjacency::{Adjacency, Interpolation, RangeLaw, VolumetricSettings};
 pub use atmosphere::PathAtmosphere;
 pub use brdf::Brdf;
 pub use camera::{PixelFilter, Projection};
+pub use integrator::SkySampling;
 pub use mesh::{HeightField, Mesh, SurfaceKind};
 pub use render::{AUX_LAYERS, RenderSettings, RenderStats, RowBlock, render};
 pub use scene::{Scene, SceneInput};

@@ -7,7 +7,7 @@ use crate::RenderError;
 use crate::adjacency::Adjacency;
 use crate::background::Background;
 use crate::camera::{Camera, PixelFilter, Projection, gaussian_pair};
-use crate::integrator::{PathSettings, PrimaryAux, RayCounts, Scratch};
+use crate::integrator::{PathSettings, PrimaryAux, RayCounts, Scratch, SkySampling};
 use crate::sampling::mix_seed;
 use crate::scene::Scene;
 use rand::{RngExt, SeedableRng};
@@ -18,12 +18,13 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Names of the auxiliary layers, in output order.
-pub const AUX_LAYERS: [&str; 5] = [
+pub const AUX_LAYERS: [&str; 6] = [
     "sky_view_factor",
     "sun_visible",
     "height_m",
     "cos_solar_incidence",
     "tiaem_background_mean",
+    "sky_dop",
 ];
 
 /// Render settings.
@@ -51,6 +52,9 @@ pub struct RenderSettings {
     pub psf_sigma_px: f64,
     #[serde(default)]
     pub adjacency: Adjacency,
+    /// Sky dome sampling strategy (importance + MIS, or BRDF sampling only).
+    #[serde(default)]
+    pub sky_sampling: SkySampling,
     /// Produce the auxiliary layers.
     #[serde(default)]
     pub aux: bool,
@@ -87,6 +91,7 @@ impl RenderSettings {
             filter: PixelFilter::Box,
             psf_sigma_px: 0.0,
             adjacency: Adjacency::None,
+            sky_sampling: SkySampling::Importance,
             aux: false,
             tile: default_tile(),
             centre_m: (0.0, 0.0),
@@ -169,6 +174,7 @@ pub fn render(
         max_bounces: settings.max_bounces,
         rr_depth: settings.rr_depth,
         sky_view_ray: settings.aux,
+        sky_sampling: settings.sky_sampling,
     };
     let (w, nb, ts) = (settings.width, scene.bands, settings.tile);
     let naux = AUX_LAYERS.len();
@@ -309,6 +315,7 @@ impl PixelContext {
         }
         self.surface.fill(0.0);
         let mut aux_sum = [0.0f64; 5];
+        let (mut dop_num, mut dop_den) = (0.0f64, 0.0f64);
         let mut hits = 0usize;
         for (k, &pk) in perm.iter().enumerate() {
             let u = (
@@ -362,6 +369,8 @@ impl PixelContext {
                         aux_sum[1] += pa.sun_visible;
                         aux_sum[2] += hit.point.z + scene.z0_m;
                         aux_sum[3] += pa.cos_incidence;
+                        dop_num += pa.sky_dop_weighted;
+                        dop_den += pa.sky_weight;
                     }
                 }
             }
@@ -408,6 +417,11 @@ impl PixelContext {
             };
             aux[3] = (aux_sum[3] / h) as f32;
             aux[4] = aux_sum[4] as f32;
+            aux[5] = if dop_den > 0.0 {
+                (dop_num / dop_den) as f32
+            } else {
+                0.0
+            };
         }
     }
 }

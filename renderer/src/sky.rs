@@ -85,6 +85,10 @@ pub struct SkyDome {
     n_azimuth: usize,
     /// Radiance per cell (zenith-major) and band, W m⁻² sr⁻¹ µm⁻¹.
     radiance: Vec<f64>,
+    /// Degree of polarisation per cell and band, when known (section 5.1).
+    dop: Option<Vec<f64>>,
+    /// Its radiance-weighted band mean per cell.
+    dop_cell: Vec<f64>,
     dist: Distribution1D,
 }
 
@@ -138,10 +142,62 @@ impl SkyDome {
             mu_edges,
             n_azimuth,
             radiance,
+            dop: None,
+            dop_cell: Vec::new(),
             dist: Distribution1D::new(&[1.0]),
         };
         dome.rebuild_distribution();
         Ok(dome)
+    }
+
+    /// Attach the degree of polarisation per cell and band (`[zenith][azimuth][band]`, 0..1). The auxiliary
+    /// layers report its radiance-weighted band mean per cell.
+    pub fn with_dop(mut self, dop: Vec<f64>) -> Result<Self, RenderError> {
+        if dop.len() != self.radiance.len() {
+            return Err(RenderError::invalid(
+                "sky.dop",
+                format!(
+                    "{} values for {} cells × bands",
+                    dop.len(),
+                    self.radiance.len()
+                ),
+            ));
+        }
+        if dop.iter().any(|d| !(0.0..=1.0).contains(d)) {
+            return Err(RenderError::invalid("sky.dop", "must be within 0..1"));
+        }
+        self.dop = Some(dop);
+        self.rebuild_distribution();
+        Ok(self)
+    }
+
+    /// Degree of polarisation of a cell (0 when the dome carries none).
+    #[inline]
+    pub fn dop(&self, cell: usize) -> f64 {
+        self.dop_cell.get(cell).copied().unwrap_or(0.0)
+    }
+
+    /// Degree of polarisation of a cell per band (`None` when the dome carries none).
+    pub fn dop_bands(&self, cell: usize) -> Option<&[f64]> {
+        self.dop
+            .as_ref()
+            .map(|d| &d[cell * self.bands..(cell + 1) * self.bands])
+    }
+
+    /// True when the dome carries a degree of polarisation.
+    pub fn has_dop(&self) -> bool {
+        self.dop.is_some()
+    }
+
+    /// Zenith cell edges, degrees (from 0 to 90), and the number of azimuth cells.
+    pub fn grid(&self) -> (Vec<f64>, usize) {
+        (
+            self.mu_edges
+                .iter()
+                .map(|m| m.acos().to_degrees())
+                .collect(),
+            self.n_azimuth,
+        )
     }
 
     /// An isotropic sky with the given radiance per band.
@@ -169,6 +225,22 @@ impl SkyDome {
             })
             .collect();
         self.dist = Distribution1D::new(&w);
+        let nb = self.bands;
+        self.dop_cell = match &self.dop {
+            None => Vec::new(),
+            Some(dop) => (0..self.cells())
+                .map(|c| {
+                    let l = &self.radiance[c * nb..(c + 1) * nb];
+                    let p = &dop[c * nb..(c + 1) * nb];
+                    let sum: f64 = l.iter().sum();
+                    if sum > 0.0 {
+                        l.iter().zip(p).map(|(l, p)| l * p).sum::<f64>() / sum
+                    } else {
+                        p.iter().sum::<f64>() / nb as f64
+                    }
+                })
+                .collect(),
+        };
     }
 
     /// Number of bands.
@@ -209,9 +281,19 @@ impl SkyDome {
         k
     }
 
-    /// Add an isotropic radiance to every cell (the ground–atmosphere back-scattered light).
+    /// Add an isotropic radiance to every cell (the ground–atmosphere back-scattered light, taken as
+    /// unpolarised: it dilutes the cell's degree of polarisation).
     pub fn add_isotropic(&mut self, radiance: &[f64]) {
+        let nb = self.bands;
         for c in 0..self.cells() {
+            if let Some(d) = self.dop.as_mut() {
+                for b in 0..nb {
+                    let own = self.radiance[c * nb + b];
+                    if own + radiance[b] > 0.0 {
+                        d[c * nb + b] *= own / (own + radiance[b]);
+                    }
+                }
+            }
             crate::spectrum::add_scaled(
                 &mut self.radiance[c * self.bands..(c + 1) * self.bands],
                 1.0,
@@ -237,6 +319,12 @@ impl SkyDome {
     /// Radiance of a cell per band.
     pub fn radiance(&self, cell: usize) -> &[f64] {
         &self.radiance[cell * self.bands..(cell + 1) * self.bands]
+    }
+
+    /// Radiance per band in direction `dir` (zero below the horizon).
+    #[inline]
+    pub fn radiance_towards(&self, dir: DVec3) -> Option<&[f64]> {
+        (dir.z > 0.0).then(|| self.radiance(self.cell_of(dir)))
     }
 
     /// Solid-angle pdf of [`SkyDome::sample`] for an upward direction.

@@ -101,6 +101,9 @@ fn run_in_pool(args: &Args) -> anyhow::Result<()> {
 pub struct RenderOutput {
     pub cube: PathBuf,
     pub aux: Option<PathBuf>,
+    /// The sky dome used (`sky_dome.hdr`) and its degree of polarisation (`sky_dop.hdr`), when the dome
+    /// came from the atmosphere model.
+    pub sky: Option<(PathBuf, PathBuf)>,
     pub quicklook: PathBuf,
     pub stats: RenderStats,
     pub rgb_bands: [usize; 3],
@@ -236,13 +239,53 @@ pub fn write_render(p: &PreparedScene, dir: &Path, progress: bool) -> anyhow::Re
     let aux = aux_writer.map(|w| w.finish()).transpose()?;
     let quicklook = dir.join(format!("{name}_rgb.png"));
     write_quicklook(&quicklook, s.width, s.height, &rgb_img)?;
+    let sky = write_sky_dome(p, dir)?;
     Ok(RenderOutput {
         cube,
         aux,
+        sky,
         quicklook,
         stats,
         rgb_bands: rgb,
     })
+}
+
+/// Write the sky dome the renderer sampled (after its normalisation to the diffuse irradiance and the
+/// ground back-scatter) as ENVI cubes with zenith cells as lines and azimuth cells as samples: radiance
+/// (W m⁻² sr⁻¹ µm⁻¹) and degree of polarisation (section 5.1). Nothing for a dome without DOP.
+fn write_sky_dome(p: &PreparedScene, dir: &Path) -> anyhow::Result<Option<(PathBuf, PathBuf)>> {
+    let sky = &p.scene.sky;
+    if !sky.has_dop() {
+        return Ok(None);
+    }
+    let (edges, na) = sky.grid();
+    let nz = edges.len() - 1;
+    let nb = p.bands.len();
+    let mut rad = Vec::with_capacity(nz * na * nb);
+    let mut dop = Vec::with_capacity(nz * na * nb);
+    for c in 0..nz * na {
+        rad.extend_from_slice(sky.radiance(c));
+        dop.extend_from_slice(sky.dop_bands(c).unwrap_or(&[]));
+    }
+    let header = |what: &str| {
+        let mut h = EnviHeader::new(na, nz, nb, DataType::F32, Interleave::Bsq);
+        h.wavelength_nm = Some(p.bands.centres_nm());
+        h.fwhm_nm = Some(p.bands.fwhm_nm());
+        h.description = Some(format!(
+            "chimes render sky dome {what}: lines = zenith cells with edges {edges:?} deg, samples = {na} azimuth cells centred on k*360/{na} deg clockwise from north"
+        ));
+        h
+    };
+    let mut hr = header("radiance");
+    hr.extra
+        .push(("data units".into(), "W m-2 sr-1 um-1".into()));
+    let a = chimes::io::envi::write_cube_bip(dir.join("sky_dome.hdr"), hr, &rad)?;
+    let b = chimes::io::envi::write_cube_bip(
+        dir.join("sky_dop.hdr"),
+        header("degree of polarisation"),
+        &dop,
+    )?;
+    Ok(Some((a, b)))
 }
 
 /// 8-bit RGB quicklook: each channel stretched between its 2nd and 98th percentile, gamma 1/2.2.
@@ -298,6 +341,7 @@ fn render_log(
         "mrays_per_s": rays as f64 / st.trace_seconds.max(1e-9) / 1e6,
         "samples_per_s": st.samples as f64 / st.trace_seconds.max(1e-9),
         "peak_rss_mb": peak_rss_mb(),
-        "outputs": { "cube": out.cube, "aux": out.aux, "quicklook": out.quicklook, "quicklook_bands": out.rgb_bands },
+        "sky": { "model_dome": p.scene.sky.has_dop(), "grid": p.scene.sky.grid() },
+        "outputs": { "cube": out.cube, "aux": out.aux, "sky": out.sky, "quicklook": out.quicklook, "quicklook_bands": out.rgb_bands },
     })
 }

@@ -42,6 +42,11 @@
 //! kind = "snr"
 //! snr = 300
 //!
+//! [sky]                      # the sky dome (environment map) the renderer samples
+//! model = "auto"             # auto (the model's dome with `config`, else isotropic) | isotropic | atmosphere
+//! zenith_cells = 9
+//! azimuth_cells = 24
+//!
 //! [output]
 //! aux = true                 # sky-view factor, shadow, height, incidence, TIAEM background layers
 //! rgb_nm = [640.0, 550.0, 460.0]
@@ -66,6 +71,52 @@ pub struct SceneConfig {
     pub noise: Option<crate::noise::NoiseModel>,
     #[serde(default)]
     pub output: OutputConfig,
+    #[serde(default)]
+    pub sky: SkyConfig,
+}
+
+/// `[sky]`: the sky dome the renderer samples (section 5.1).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SkyConfig {
+    #[serde(default)]
+    pub model: SkyModel,
+    /// Zenith cells between 0 and 90° (uniform in angle).
+    #[serde(default = "default_zenith_cells")]
+    pub zenith_cells: usize,
+    /// Azimuth cells, centred on k·360°/n.
+    #[serde(default = "default_azimuth_cells")]
+    pub azimuth_cells: usize,
+}
+
+/// Where the angular shape of the sky comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SkyModel {
+    /// The atmosphere model's dome when `[atmosphere] config` is given, else isotropic.
+    #[default]
+    Auto,
+    /// Isotropic (radiance (Eg(0) − E_dir)/π).
+    Isotropic,
+    /// The atmosphere model's dome (needs `[atmosphere] config`).
+    Atmosphere,
+}
+
+fn default_zenith_cells() -> usize {
+    9
+}
+fn default_azimuth_cells() -> usize {
+    24
+}
+
+impl Default for SkyConfig {
+    fn default() -> Self {
+        Self {
+            model: SkyModel::Auto,
+            zenith_cells: default_zenith_cells(),
+            azimuth_cells: default_azimuth_cells(),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

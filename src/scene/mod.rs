@@ -8,6 +8,7 @@ pub mod kmeans;
 pub mod materials;
 pub mod meshes;
 pub mod setup;
+pub mod sky;
 
 pub use config::SceneConfig;
 pub use setup::{PreparedScene, prepare};

@@ -4,7 +4,7 @@ use super::config::SceneConfig;
 use super::grid::read_grid;
 use super::materials::library_materials;
 use super::meshes::read_mesh;
-use crate::atmosphere::{AtmosphereConfig, AtmosphereSpectrum};
+use crate::atmosphere::{AtmosphereConfig, AtmosphereModel, AtmosphereSpectrum};
 use crate::bands::BandSet;
 use crate::error::{ChimesError, Result};
 use chimes_renderer::{
@@ -67,6 +67,7 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
     let nb = bands.len();
     // Atmosphere and sun.
     let a = &config.atmosphere;
+    let mut model_sky = None;
     let (atm, sun_zenith, sun_azimuth) = match (&a.table, &a.config) {
         (Some(t), None) => {
             let (Some(z), Some(az)) = (a.sun_zenith_deg, a.sun_azimuth_deg) else {
@@ -84,8 +85,18 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
         (None, Some(c)) => {
             let cfg = AtmosphereConfig::from_file(resolve(base, c))?;
             let (z, az) = cfg.solar_angles_deg()?;
+            let model = AtmosphereModel::new(&cfg)?;
+            let spectrum = model.compute(&cfg)?;
+            if super::sky::wants_model_dome(&config.sky, true)? {
+                model_sky = Some(super::sky::band_sky_dome(
+                    &model,
+                    &cfg,
+                    &bands,
+                    &config.sky,
+                )?);
+            }
             (
-                crate::atmosphere::compute(&cfg)?,
+                spectrum,
                 a.sun_zenith_deg.unwrap_or(z),
                 a.sun_azimuth_deg.unwrap_or(az),
             )
@@ -97,6 +108,10 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
             ));
         }
     };
+    if model_sky.is_none() {
+        // Reject `model = "atmosphere"` with a table.
+        super::sky::wants_model_dome(&config.sky, a.config.is_some())?;
+    }
     let ratm = render_atmosphere(&atm, &bands)?;
     // Terrain.
     let t = &config.terrain;
@@ -251,7 +266,7 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
         sun_zenith_deg: sun_zenith,
         sun_azimuth_deg: sun_azimuth,
         sun_irradiance_normal: ratm.sun_normal_w_m2_um.clone(),
-        sky: None,
+        sky: model_sky,
         normalise_sky: r.normalise_sky.unwrap_or(true),
         atmosphere: ratm.path.clone(),
         sensor_altitude_m: t.sensor_altitude_m,
