@@ -1,23 +1,7 @@
 //! `chimes batch` end to end through the binary: command lines are checked at plan time, tasks run as
 //! child processes of the same executable, and bad selections fail with a one-line message.
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn chimes(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+mod cli_common;
+use cli_common::{chimes_in as chimes, text};
 
 #[test]
 fn plan_checks_command_lines_and_run_executes_children() {

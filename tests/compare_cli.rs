@@ -2,25 +2,10 @@
 //! driving `compare` tasks: sharded and unsharded runs give the same files.
 use chimes::io::envi::{DataType, EnviCube, EnviHeader, Interleave, write_cube_bip};
 use std::path::Path;
-use std::process::{Command, Output};
+mod cli_common;
+use cli_common::{chimes_in as chimes, text};
 
 const B: usize = 8;
-
-fn chimes(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
 
 /// A 6 × 5 cube, float64 BIL, `10 + r + c/2 + 0.4 b + offset` (slope 0.4 per band).
 fn write_cube(path: &Path, offset: f64, (rows, cols, bands): (usize, usize, usize)) {

@@ -1,37 +1,7 @@
 //! The `chimes bands`, `convolve` and `envi` commands, run as a binary: results, and every bad-input
 //! case of issue 2 ending in a one-line error that names the file and the field, with a non-zero exit.
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn chimes(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args(args)
-        .output()
-        .expect("run chimes")
-}
-
-/// Assert a failed run with one `error:` line on stderr containing every `needle`.
-fn assert_error(out: &Output, needles: &[&str]) {
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "expected failure, stderr: {err}");
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
-        "{err}"
-    );
-    let lines: Vec<&str> = err.lines().collect();
-    assert_eq!(lines.len(), 1, "one-line error expected: {err}");
-    assert!(lines[0].starts_with("error: "), "{err}");
-    for n in needles {
-        assert!(lines[0].contains(n), "missing {n:?} in: {err}");
-    }
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
+mod cli_common;
+use cli_common::{assert_error, chimes, write};
 
 const HDR: &str = "ENVI\nsamples = 2\nlines = 1\nbands = 3\nheader offset = 0\ndata type = 4\ninterleave = bsq\nbyte order = 0\n";
 

@@ -3,7 +3,8 @@
 //! chain is reported with how long to run, and a run continued with `--resume` writes the same chain as
 //! one uninterrupted run.
 use std::path::{Path, PathBuf};
-use std::process::Command;
+mod cli_common;
+use cli_common::{chimes, chimes_ok};
 
 const EXTRA: &str = r#"
 [mcmc]
@@ -32,26 +33,13 @@ fn scenario(dir: &Path) -> PathBuf {
     p
 }
 
-fn chimes(args: &[&str]) -> std::process::Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "chimes {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 #[test]
 fn mcmc_outputs_and_resume() {
     let dir = tempfile::tempdir().unwrap();
     let sc = scenario(dir.path());
     let sc = sc.to_str().unwrap();
     let full = dir.path().join("full");
-    let out = chimes(&[
+    let out = chimes_ok(&[
         "mcmc",
         sc,
         "--out",
@@ -83,10 +71,10 @@ fn mcmc_outputs_and_resume() {
 
     let part = dir.path().join("part");
     let p = part.to_str().unwrap();
-    chimes(&[
+    chimes_ok(&[
         "mcmc", sc, "--out", p, "--no-fit", "--quiet", "--steps", "100",
     ]);
-    chimes(&[
+    chimes_ok(&[
         "mcmc", sc, "--out", p, "--no-fit", "--quiet", "--steps", "150", "--resume",
     ]);
     assert_eq!(
@@ -94,12 +82,9 @@ fn mcmc_outputs_and_resume() {
         std::fs::read(part.join("chain.npy")).unwrap()
     );
     // a different seed is not resumed silently
-    let err = Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args([
-            "mcmc", sc, "--out", p, "--no-fit", "--quiet", "--resume", "--seed", "4",
-        ])
-        .output()
-        .unwrap();
+    let err = chimes(&[
+        "mcmc", sc, "--out", p, "--no-fit", "--quiet", "--resume", "--seed", "4",
+    ]);
     assert!(!err.status.success());
     assert!(String::from_utf8_lossy(&err.stderr).contains("different"));
 }
@@ -109,7 +94,7 @@ fn sweep_outputs() {
     let dir = tempfile::tempdir().unwrap();
     let sc = scenario(dir.path());
     let out = dir.path().join("sweep");
-    let o = chimes(&[
+    let o = chimes_ok(&[
         "sweep",
         sc.to_str().unwrap(),
         "--out",
@@ -140,7 +125,7 @@ fn fit_accepts_the_same_scenario() {
     let dir = tempfile::tempdir().unwrap();
     let sc = scenario(dir.path());
     let out = dir.path().join("fit");
-    chimes(&[
+    chimes_ok(&[
         "fit",
         sc.to_str().unwrap(),
         "--out",

@@ -9,7 +9,8 @@ use chimes::bands::BandSet;
 use chimes::io::envi::EnviCube;
 use std::f64::consts::PI;
 use std::path::Path;
-use std::process::Command;
+mod cli_common;
+use cli_common::chimes;
 
 const SZA: f64 = 37.5;
 
@@ -134,13 +135,6 @@ aux = true
     );
     std::fs::write(dir.join("scene.toml"), scene).unwrap();
     atm
-}
-
-fn chimes(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]

@@ -1,21 +1,12 @@
 //! `chimes lut` end to end: import the real 6S sample, export the table node as MODTRAN tape7 + .acd and as
 //! uvspec output, import those back, and compare the quantities; sixs backend without Python is a clear error.
 use std::path::Path;
-use std::process::Command;
+mod cli_common;
 
+/// Run the binary: success flag and stdout + stderr.
 fn chimes(args: &[&str]) -> (bool, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        o.status.success(),
-        format!(
-            "{}{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        ),
-    )
+    let o = cli_common::chimes(args);
+    (o.status.success(), cli_common::text(&o))
 }
 
 fn load(dir: &Path) -> chimes::atmosphere::AtmosphereSpectrum {
