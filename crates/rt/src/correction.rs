@@ -9,25 +9,24 @@ use crate::integrate::{Term, down, up};
 use crate::phase::ScaledLayer;
 
 /// Single-scattered radiance (per unit `fbeam/4π`) at scaled depth `tau_s` in layer `q`, direction `umu`,
-/// for a beam of cosine `umu0`, layer phase values `phase[lc]` and albedos `omega[lc]`.
-#[allow(clippy::too_many_arguments)]
+/// for a beam of cosine `umu0` and layer weights `weight[lc]` (albedo times phase value; a difference
+/// of two such products gives the difference of two single-scattered radiances in one pass).
 pub fn single_scatter(
-    phase: &[f64],
-    omega: &[f64],
+    weight: &[f64],
     taucp: &[f64],
     q: usize,
     tau_s: f64,
     umu: f64,
     umu0: f64,
 ) -> f64 {
-    let nl = phase.len();
+    let nl = weight.len();
     let beam = Term::Beam(umu0);
     let mut acc = 0.0;
     if umu > 0.0 {
         for lc in q..nl {
             let (a, b) = (taucp[lc], taucp[lc + 1]);
             let s = a.max(tau_s);
-            let w = omega[lc] * phase[lc];
+            let w = weight[lc];
             if w != 0.0 {
                 acc += w * (-(s - tau_s) / umu).exp() * up(beam, a, b, s, b, umu);
             }
@@ -37,7 +36,7 @@ pub fn single_scatter(
         for lc in 0..=q {
             let (a, b) = (taucp[lc], taucp[lc + 1]);
             let e = b.min(tau_s);
-            let w = omega[lc] * phase[lc];
+            let w = weight[lc];
             if w != 0.0 {
                 acc += w * (-(tau_s - e) / nu).exp() * down(beam, a, b, a, e, nu);
             }

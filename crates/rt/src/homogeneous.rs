@@ -45,6 +45,7 @@ pub struct LayerMode {
     pub gl: Vec<f64>,
     /// Cholesky factor `L` of `A` (row-major lower triangle) and the symmetric `B`.
     la: Vec<f64>,
+    lt: Vec<f64>,
     bm: Vec<f64>,
     /// Work: `B L`, then `Lᵀ B L`.
     t: Vec<f64>,
@@ -74,14 +75,31 @@ fn numerical(message: String) -> RtError {
     RtError::Numerical { message }
 }
 
-/// `x = L⁻ᵀ x` in place (`L` row-major lower triangular).
-fn solve_lt(la: &[f64], n: usize, x: &mut [f64]) {
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `x = L⁻ᵀ x` in place, with `lt = Lᵀ` row-major (upper triangular).
+fn solve_lt(lt: &[f64], n: usize, x: &mut [f64]) {
     for i in (0..n).rev() {
-        let mut v = x[i];
-        for k in i + 1..n {
-            v -= la[k * n + i] * x[k];
-        }
-        x[i] = v / la[i * n + i];
+        let row = &lt[i * n..(i + 1) * n];
+        let v = x[i] - dot(&row[i + 1..], &x[i + 1..n]);
+        x[i] = v / row[i];
+    }
+}
+
+/// `y = Lᵀ x` with `lt = Lᵀ` row-major.
+fn mul_lt(lt: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
+    for i in 0..n {
+        y[i] = dot(&lt[i * n + i..(i + 1) * n], &x[i..n]);
+    }
+}
+
+/// `y = L x` with `la = L` row-major (lower triangular).
+fn mul_l(la: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
+    for i in 0..n {
+        y[i] = dot(&la[i * n..i * n + i + 1], &x[..=i]);
     }
 }
 
@@ -155,17 +173,22 @@ impl LayerMode {
                 la[i * nn + j] = 0.0;
             }
         }
-        // C = Lᵀ B L (symmetric)
+        let lt = &mut self.lt;
+        lt.clear();
+        lt.resize(nn * nn, 0.0);
+        for i in 0..nn {
+            for j in 0..=i {
+                lt[j * nn + i] = la[i * nn + j];
+            }
+        }
+        // C = Lᵀ B L (symmetric): with `t = (B L)ᵀ = Lᵀ B`, `C_ij = Σ_k Lᵀ_ik t_jk`
         let t = &mut self.t;
         t.clear();
-        t.resize(nn * nn, 0.0); // B L
+        t.resize(nn * nn, 0.0);
         for i in 0..nn {
+            let bi = &bm[i * nn..(i + 1) * nn];
             for j in 0..nn {
-                let mut v = 0.0;
-                for k in j..nn {
-                    v += bm[i * nn + k] * la[k * nn + j];
-                }
-                t[i * nn + j] = v;
+                t[j * nn + i] = dot(&bi[j..], &lt[j * nn + j..(j + 1) * nn]);
             }
         }
         let cmat = &mut self.cmat;
@@ -173,10 +196,7 @@ impl LayerMode {
         cmat.resize(nn * nn, 0.0);
         for i in 0..nn {
             for j in 0..=i {
-                let mut v = 0.0;
-                for k in i..nn {
-                    v += la[k * nn + i] * t[k * nn + j];
-                }
+                let v = dot(&lt[i * nn + i..(i + 1) * nn], &t[j * nn + i..(j + 1) * nn]);
                 cmat[i * nn + j] = v;
                 cmat[j * nn + i] = v;
             }
@@ -208,20 +228,19 @@ impl LayerMode {
         let n2 = 2 * nn;
         self.g.clear();
         self.g.resize(n2 * nn, 0.0);
-        let x = &mut self.w1;
+        let (x, lu) = (&mut self.w1, &mut self.w2);
+        lu.clear();
+        lu.resize(nn, 0.0);
         for j in 0..nn {
             let uj = &u[j * nn..(j + 1) * nn];
-            // x = L⁻ᵀ u_j
+            // x = L⁻ᵀ u_j, lu = L u_j
             x.clear();
             x.extend_from_slice(uj);
-            solve_lt(la, nn, x);
+            solve_lt(lt, nn, x);
+            mul_l(la, nn, uj, lu);
             for i in 0..nn {
-                let mut sh = 0.0; // (L u_j)_i
-                for k in 0..=i {
-                    sh += la[i * nn + k] * uj[k];
-                }
                 let v = self.v[i];
-                let s = sh / v;
+                let s = lu[i] / v;
                 let d = -self.k[j] * x[i] / v;
                 self.g[j * n2 + i] = 0.5 * (s + d);
                 self.g[j * n2 + nn + i] = 0.5 * (s - d);
@@ -244,12 +263,10 @@ impl LayerMode {
             y.clear();
             y.extend_from_slice(&self.v);
             for i in 0..nn {
-                for k in 0..i {
-                    y[i] -= la[i * nn + k] * y[k];
-                }
-                y[i] /= la[i * nn + i];
+                let row = &la[i * nn..(i + 1) * nn];
+                y[i] = (y[i] - dot(&row[..i], &y[..i])) / row[i];
             }
-            solve_lt(la, nn, y);
+            solve_lt(lt, nn, y);
             self.h.clear();
             self.h.extend((0..nn).map(|i| y[i] / self.v[i]));
         }
@@ -291,56 +308,37 @@ impl LayerMode {
             p.push(2.0 * fac * even * s);
             q.push(2.0 * fac * odd * s);
         }
-        let (la, bm, u, k2) = (&self.la, &self.bm, &self.eig.vectors, &self.eig.values);
-        // r = p - μ0 B q, then y = Lᵀ r into `t[..nn]`
+        let (la, lt, bm) = (&self.la, &self.lt, &self.bm);
+        let (u, k2) = (&self.eig.vectors, &self.eig.values);
+        // r = p - μ0 B q into `t[nn..]`, then y = Lᵀ r into `t[..nn]`
         let y = &mut self.t;
         y.clear();
         y.resize(2 * nn, 0.0);
+        let (yl, yr) = y.split_at_mut(nn);
         for i in 0..nn {
-            let bq: f64 = bm[i * nn..(i + 1) * nn]
-                .iter()
-                .zip(q.iter())
-                .map(|(b, x)| b * x)
-                .sum();
-            y[nn + i] = p[i] - umu0 * bq;
+            yr[i] = p[i] - umu0 * dot(&bm[i * nn..(i + 1) * nn], q);
         }
-        for i in 0..nn {
-            let mut v = 0.0;
-            for k in i..nn {
-                v += la[k * nn + i] * y[nn + k];
-            }
-            y[i] = v;
-        }
+        mul_lt(lt, nn, yr, yl);
         // w = U diag(1/(1 - μ0² k²)) Uᵀ y
         let w = &mut self.cmat;
         w.clear();
         w.resize(nn, 0.0);
         for j in 0..nn {
             let uj = &u[j * nn..(j + 1) * nn];
-            let a: f64 = uj.iter().zip(&y[..nn]).map(|(x, z)| x * z).sum::<f64>()
-                / (1.0 - umu0 * umu0 * k2[j]);
+            let a = dot(uj, yl) / (1.0 - umu0 * umu0 * k2[j]);
             for (wi, x) in w.iter_mut().zip(uj) {
                 *wi += a * x;
             }
         }
         // D~ = μ0 L⁻ᵀ w, S~ = μ0 (q - L Lᵀ D~)
-        solve_lt(la, nn, w);
+        solve_lt(lt, nn, w);
         for wi in w.iter_mut() {
             *wi *= umu0;
         }
+        mul_lt(lt, nn, w, yl);
+        mul_l(la, nn, yl, yr);
         for i in 0..nn {
-            let mut v = 0.0;
-            for k in i..nn {
-                v += la[k * nn + i] * w[k];
-            }
-            y[i] = v; // Lᵀ D~
-        }
-        for i in 0..nn {
-            let mut ld = 0.0;
-            for k in 0..=i {
-                ld += la[i * nn + k] * y[k];
-            }
-            let s = umu0 * (q[i] - ld) / self.v[i];
+            let s = umu0 * (q[i] - yr[i]) / self.v[i];
             let d = w[i] / self.v[i];
             self.z[i] = 0.5 * (s + d);
             self.z[nn + i] = 0.5 * (s - d);

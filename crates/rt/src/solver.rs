@@ -49,9 +49,6 @@ pub struct Solver {
     pl_mu0: Vec<f64>,
     legendre: LegendreTable,
     phasa: Vec<f64>,
-    phasm: Vec<f64>,
-    omega: Vec<f64>,
-    omega_s: Vec<f64>,
     rcol: Vec<f64>,
     /// Per user angle: `Σ_l w_l Λ_l(μ_u) Λ_l(μ_i)` split by parity (source-function projections).
     yproj: Vec<f64>,
@@ -624,13 +621,6 @@ impl Solver {
         let npl = (nmom + 1).max(nstr);
         self.pl.resize(npl, 0.0);
         self.phasa.resize(nl, 0.0);
-        self.phasm.resize(nl, 0.0);
-        self.omega.clear();
-        self.omega_s.clear();
-        for l in &self.layers {
-            self.omega.push(l.ssa);
-            self.omega_s.push(l.ssa_s);
-        }
         let fac = p.fbeam / (4.0 * PI);
         let theta0 = (-umu0).acos().to_degrees();
         let full = p.mode == OutputMode::Full;
@@ -674,32 +664,21 @@ impl Solver {
                 for (lc, sl) in self.layers.iter().enumerate() {
                     let pa: f64 = sl.wchi.iter().zip(&self.pl).map(|(w, p)| w * p).sum();
                     let pm: f64 = sl.wchi_s.iter().zip(&self.pl).map(|(w, p)| w * p).sum();
-                    self.phasa[lc] = pa / (1.0 - sl.f * sl.ssa);
-                    self.phasm[lc] = pm;
+                    // TMS (STWL eq. 68): exact single scattering minus its delta-M counterpart
+                    self.phasa[lc] = sl.ssa * pa / (1.0 - sl.f * sl.ssa) - sl.ssa_s * pm;
                 }
                 let aureole =
                     umu < 0.0 && (theta0 - thetap).abs() <= AUREOLE_DEG && (full || nadir);
                 for lu in 0..p.utau.len() {
                     let (q, t) = (self.lev_layer[lu], self.lev_taup[lu]);
-                    let ussndm = correction::single_scatter(
+                    let mut d = correction::single_scatter(
                         &self.phasa,
-                        &self.omega,
                         &self.taucp,
                         q,
                         t,
                         umu,
                         umu0,
                     );
-                    let ussp = correction::single_scatter(
-                        &self.phasm,
-                        &self.omega_s,
-                        &self.taucp,
-                        q,
-                        t,
-                        umu,
-                        umu0,
-                    );
-                    let mut d = ussndm - ussp;
                     if aureole {
                         d -= correction::ims(
                             &self.layers,
