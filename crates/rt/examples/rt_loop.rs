@@ -5,20 +5,23 @@ fn main() {
     let nstr: usize = a.get(1).and_then(|s| s.parse().ok()).unwrap_or(16);
     let full = a.get(2).map(|s| s == "full").unwrap_or(false);
     let n: usize = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(20000);
+    // optional 4th argument: split the aerosol layer into this many sub-layers
+    let nsub: usize = a.get(4).and_then(|s| s.parse().ok()).unwrap_or(1).max(1);
     let umu0 = 37.5f64.to_radians().cos();
+    let mut layers = vec![Layer {
+        dtau: 0.1,
+        ssa: 1.0,
+        phase: PhaseFunction::Rayleigh,
+    }];
+    for _ in 0..nsub {
+        layers.push(Layer {
+            dtau: 0.2 / nsub as f64,
+            ssa: 0.9,
+            phase: PhaseFunction::HenyeyGreenstein { g: 0.7 },
+        });
+    }
     let p = Problem {
-        layers: vec![
-            Layer {
-                dtau: 0.1,
-                ssa: 1.0,
-                phase: PhaseFunction::Rayleigh,
-            },
-            Layer {
-                dtau: 0.2,
-                ssa: 0.9,
-                phase: PhaseFunction::HenyeyGreenstein { g: 0.7 },
-            },
-        ],
+        layers,
         nstr,
         nmom: Some(256),
         umu0,

@@ -37,6 +37,19 @@ impl BandMatrix {
         self.ipvt.resize(n, 0);
     }
 
+    /// Resizes to a dense `n × n` matrix (LU with partial pivoting over the whole column) and returns
+    /// its row-major storage, zeroed only when it grows (the caller writes every entry).
+    pub fn reset_dense(&mut self, n: usize) -> &mut [f64] {
+        self.n = n;
+        self.ml = n.saturating_sub(1);
+        self.mu = n.saturating_sub(1);
+        self.lda = 2 * self.ml + self.mu + 1;
+        self.dense = true;
+        self.abd.resize(n * n, 0.0);
+        self.ipvt.resize(n, 0);
+        &mut self.abd[..n * n]
+    }
+
     /// Sets element `(i, j)`, which must lie within the band.
     #[inline]
     pub fn set(&mut self, i: usize, j: usize, v: f64) {
@@ -156,7 +169,7 @@ impl BandMatrix {
     /// Dense row-major LU with partial pivoting (rows swapped in place, multipliers below the diagonal).
     fn factor_dense(&mut self) -> Result<(), Singular> {
         let n = self.n;
-        let a = &mut self.abd;
+        let a = &mut self.abd[..n * n];
         let mut info = None;
         for k in 0..n {
             let mut p = k;
@@ -195,6 +208,48 @@ impl BandMatrix {
         match info {
             Some(k) => Err(Singular(k)),
             None => Ok(()),
+        }
+    }
+
+    /// Solves `A X = B` in place for `nrhs` right-hand sides stored row-major (`b[i * nrhs + c]`) after
+    /// [`reset_dense`](Self::reset_dense) and [`factor`](Self::factor); the inner loops run along the
+    /// right-hand sides.
+    pub fn solve_many(&self, b: &mut [f64], nrhs: usize) {
+        debug_assert!(self.dense);
+        let n = self.n;
+        let a = &self.abd;
+        for k in 0..n {
+            let p = self.ipvt[k];
+            if p != k {
+                let (lo, hi) = b.split_at_mut(p * nrhs);
+                lo[k * nrhs..(k + 1) * nrhs].swap_with_slice(&mut hi[..nrhs]);
+            }
+        }
+        for i in 1..n {
+            let (done, rest) = b.split_at_mut(i * nrhs);
+            let bi = &mut rest[..nrhs];
+            for (k, &l) in a[i * n..i * n + i].iter().enumerate() {
+                if l != 0.0 {
+                    for (x, y) in bi.iter_mut().zip(&done[k * nrhs..(k + 1) * nrhs]) {
+                        *x -= l * y;
+                    }
+                }
+            }
+        }
+        for i in (0..n).rev() {
+            let (head, tail) = b.split_at_mut((i + 1) * nrhs);
+            let bi = &mut head[i * nrhs..];
+            for (k, &u) in a[i * n + i + 1..(i + 1) * n].iter().enumerate() {
+                if u != 0.0 {
+                    for (x, y) in bi.iter_mut().zip(&tail[k * nrhs..(k + 1) * nrhs]) {
+                        *x -= u * y;
+                    }
+                }
+            }
+            let inv = 1.0 / a[i * n + i];
+            for x in bi.iter_mut() {
+                *x *= inv;
+            }
         }
     }
 
@@ -265,6 +320,21 @@ mod tests {
             band.factor().unwrap();
             let mut x = b.clone();
             band.solve(&mut x);
+            // the same system through the dense multi-right-hand-side path (b and 2b)
+            let mut d = BandMatrix::default();
+            let a = d.reset_dense(n);
+            for i in 0..n {
+                for j in 0..n {
+                    a[i * n + j] = dense[(i, j)];
+                }
+            }
+            d.factor().unwrap();
+            let mut bb: Vec<f64> = b.iter().flat_map(|&v| [v, 2.0 * v]).collect();
+            d.solve_many(&mut bb, 2);
+            for i in 0..n {
+                assert!((bb[2 * i] - x_dense[i]).abs() < 1e-9 * (1.0 + x_dense[i].abs()));
+                assert!((bb[2 * i + 1] - 2.0 * x_dense[i]).abs() < 2e-9 * (1.0 + x_dense[i].abs()));
+            }
             for i in 0..n {
                 assert!(
                     (x[i] - x_dense[i]).abs() < 1e-9 * (1.0 + x_dense[i].abs()),

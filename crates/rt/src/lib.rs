@@ -34,6 +34,7 @@
 //! shifts `μ0` of the discrete solution by 3e-7 relative, and `|μ| = μ0` or `kμ = 1` in the source
 //! integrals are handled by a stable exponential-difference primitive.
 pub mod banded;
+pub mod bvp;
 pub mod correction;
 pub mod homogeneous;
 pub mod integrate;

@@ -1,7 +1,7 @@
 //! The discrete-ordinate solver: Fourier-mode loop, boundary-condition system, fluxes, radiances at
 //! user angles and levels, and the intensity corrections. See the crate docs for the method.
 use crate::RtError;
-use crate::banded::BandMatrix;
+use crate::bvp::{BlockSweep, BoundarySystem};
 use crate::correction;
 use crate::homogeneous::{LayerMode, ModeGeometry};
 use crate::integrate::{Term, down, up};
@@ -34,15 +34,12 @@ pub struct Solver {
     lev_layer: Vec<usize>,
     lev_taup: Vec<f64>,
     modes: Vec<LayerMode>,
-    band: BandMatrix,
     x: Vec<f64>,
     lam: Vec<f64>,
     lam0: Vec<f64>,
     lam_u: Vec<f64>,
     amp: Vec<f64>,
     quad_i: Vec<f64>,
-    vals: Vec<f64>,
-    vals2: Vec<f64>,
     below: Vec<f64>,
     pl: Vec<f64>,
     pl_mu: Vec<f64>,
@@ -50,6 +47,12 @@ pub struct Solver {
     legendre: LegendreTable,
     phasa: Vec<f64>,
     rcol: Vec<f64>,
+    sweep: BlockSweep,
+    col_top: Vec<f64>,
+    col_bot: Vec<f64>,
+    b_top: Vec<f64>,
+    b_bot: Vec<f64>,
+    jump: Vec<f64>,
     /// Per user angle: `Σ_l w_l Λ_l(μ_u) Λ_l(μ_i)` split by parity (source-function projections).
     yproj: Vec<f64>,
 }
@@ -264,39 +267,35 @@ impl Solver {
     }
 
     /// Values of all `2nn` solution columns of layer `lc` in all `2nn` directions at local depths
-    /// `ta = t - a`, `tb = b - t`, into `out[col * 2nn + d]` (one exponential per column).
-    fn column_values(&self, lc: usize, ta: f64, tb: f64, out: &mut Vec<f64>) {
+    /// `ta = t - a`, `tb = b - t`, into `out[d * 2nn + col]` (one exponential per column).
+    fn column_values(&self, lc: usize, ta: f64, tb: f64, out: &mut [f64]) {
         let nn = self.nn;
         let n2 = 2 * nn;
         let lm = &self.modes[lc];
-        // every entry is written below: only grow the buffer, never clear it
-        out.resize(n2 * n2, 0.0);
         for j in 0..nn {
             let g = &lm.g[j * n2..(j + 1) * n2];
-            let (top, bot) = out.split_at_mut(nn * n2);
-            let ct = &mut top[j * n2..(j + 1) * n2];
-            let cb = &mut bot[j * n2..(j + 1) * n2];
             if lm.conservative && j == 0 {
-                ct.fill(1.0);
                 for i in 0..nn {
-                    cb[i] = ta + lm.h[i];
-                    cb[nn + i] = ta - lm.h[i];
+                    out[i * n2] = 1.0;
+                    out[(nn + i) * n2] = 1.0;
+                    out[i * n2 + nn] = ta + lm.h[i];
+                    out[(nn + i) * n2 + nn] = ta - lm.h[i];
                 }
             } else {
                 let (et, eb) = ((-lm.k[j] * ta).exp(), (-lm.k[j] * tb).exp());
-                for d in 0..n2 {
-                    ct[d] = g[d] * et;
-                }
-                // the -k solution: hemispheres swapped
+                // the -k solution (column nn + j) has the hemispheres swapped
                 for i in 0..nn {
-                    cb[i] = g[nn + i] * eb;
-                    cb[nn + i] = g[i] * eb;
+                    out[i * n2 + j] = g[i] * et;
+                    out[(nn + i) * n2 + j] = g[nn + i] * et;
+                    out[i * n2 + nn + j] = g[nn + i] * eb;
+                    out[(nn + i) * n2 + nn + j] = g[i] * eb;
                 }
             }
         }
     }
 
-    /// Builds and solves the boundary-condition system of mode `m` (top, interfaces, Lambertian ground).
+    /// Builds and solves the boundary-condition system of mode `m` (top, interfaces, Lambertian ground)
+    /// by the block sweep of [`bvp`](crate::bvp).
     fn boundary_system(
         &mut self,
         p: &Problem,
@@ -306,87 +305,83 @@ impl Solver {
     ) -> Result<(), RtError> {
         let nn = self.nn;
         let n2 = 2 * nn;
+        let nb = n2 * n2;
         let nl = p.layers.len();
-        let n = n2 * nl;
-        let bw = 3 * nn - 1;
-        let mut band = std::mem::take(&mut self.band);
-        band.reset(n, bw, bw);
-        self.x.clear();
-        self.x.resize(n, 0.0);
         let m0 = m == 0;
-        let mut vals = std::mem::take(&mut self.vals);
-        let mut vals2 = std::mem::take(&mut self.vals2);
+        let (mut top, mut bot) = (
+            std::mem::take(&mut self.col_top),
+            std::mem::take(&mut self.col_bot),
+        );
+        top.resize(nl * nb, 0.0);
+        bot.resize(nl * nb, 0.0);
+        for lc in 0..nl {
+            let dt = self.layers[lc].dtau_s;
+            self.column_values(lc, 0.0, dt, &mut top[lc * nb..(lc + 1) * nb]);
+            self.column_values(lc, dt, 0.0, &mut bot[lc * nb..(lc + 1) * nb]);
+        }
         // top: downward directions at tau = 0
-        let dt0 = self.layers[0].dtau_s;
-        self.column_values(0, 0.0, dt0, &mut vals);
-        for i in 0..nn {
-            let d = nn + i;
-            for col in 0..n2 {
-                band.set(i, col, vals[col * n2 + d]);
-            }
-            self.x[i] = if m0 { p.fisot } else { 0.0 } - self.modes[0].z[d];
-        }
-        // interfaces: continuity of all directions
+        let mut b_top = std::mem::take(&mut self.b_top);
+        b_top.clear();
+        b_top.extend((0..nn).map(|i| if m0 { p.fisot } else { 0.0 } - self.modes[0].z[nn + i]));
+        // interfaces: jump of the particular solution
+        let mut jump = std::mem::take(&mut self.jump);
+        jump.clear();
         for lc in 0..nl.saturating_sub(1) {
-            let dta = self.layers[lc].dtau_s;
-            let dtb = self.layers[lc + 1].dtau_s;
-            self.column_values(lc, dta, 0.0, &mut vals);
-            self.column_values(lc + 1, 0.0, dtb, &mut vals2);
             let eb = (-self.taucp[lc + 1] / umu0).exp();
-            for d in 0..n2 {
-                let r = nn + n2 * lc + d;
-                for col in 0..n2 {
-                    band.set(r, n2 * lc + col, vals[col * n2 + d]);
-                    band.set(r, n2 * (lc + 1) + col, -vals2[col * n2 + d]);
-                }
-                self.x[r] = (self.modes[lc + 1].z[d] - self.modes[lc].z[d]) * eb;
-            }
+            let (za, zb) = (&self.modes[lc].z, &self.modes[lc + 1].z);
+            jump.extend((0..n2).map(|d| (zb[d] - za[d]) * eb));
         }
-        // bottom: upward directions, Lambertian reflection of the diffuse and direct downward flux
+        // bottom: upward directions, Lambertian reflection of the diffuse and direct downward flux;
+        // reflected part of each column: 2A Σ_l c_l μ_l I(-μ_l) (the same for every upward direction)
         let lc = nl - 1;
-        let dtl = self.layers[lc].dtau_s;
-        self.column_values(lc, dtl, 0.0, &mut vals);
         let eb = (-self.taucp[nl] / umu0).exp();
         let refl = if m0 { 2.0 * albedo } else { 0.0 };
-        // reflected part of each column: 2A Σ_l c_l μ_l I(-μ_l) (the same for every upward direction)
         let mut rcol = std::mem::take(&mut self.rcol);
         rcol.clear();
+        let tb = &bot[lc * nb..(lc + 1) * nb];
         for col in 0..n2 {
-            let cv = &vals[col * n2 + nn..(col + 1) * n2];
             let f: f64 = if refl != 0.0 {
-                (0..nn).map(|l| self.c[l] * self.mu[l] * cv[l]).sum()
+                (0..nn)
+                    .map(|l| self.c[l] * self.mu[l] * tb[(nn + l) * n2 + col])
+                    .sum()
             } else {
                 0.0
             };
             rcol.push(refl * f);
         }
-        for i in 0..nn {
-            let r = nn + n2 * lc + i;
-            for col in 0..n2 {
-                band.set(r, n2 * lc + col, vals[col * n2 + i] - rcol[col]);
-            }
-            let z = &self.modes[lc].z;
-            let mut zr = z[i];
-            if refl != 0.0 {
-                for l in 0..nn {
-                    zr -= refl * self.c[l] * self.mu[l] * z[nn + l];
-                }
-            }
-            let direct = if m0 {
-                albedo * umu0 * p.fbeam / PI
-            } else {
-                0.0
-            };
-            self.x[r] = (direct - zr) * eb;
-        }
-        self.vals = vals;
-        self.vals2 = vals2;
+        let z = &self.modes[lc].z;
+        let zr: f64 = if refl != 0.0 {
+            refl * (0..nn)
+                .map(|l| self.c[l] * self.mu[l] * z[nn + l])
+                .sum::<f64>()
+        } else {
+            0.0
+        };
+        let direct = if m0 {
+            albedo * umu0 * p.fbeam / PI
+        } else {
+            0.0
+        };
+        let mut b_bot = std::mem::take(&mut self.b_bot);
+        b_bot.clear();
+        b_bot.extend((0..nn).map(|i| (direct - (z[i] - zr)) * eb));
+        let sys = BoundarySystem {
+            nn,
+            nl,
+            top: &top,
+            bottom: &bot,
+            b_top: &b_top,
+            jump: &jump,
+            refl_col: &rcol,
+            b_bottom: &b_bot,
+        };
+        let res = self.sweep.solve(&sys, &mut self.x);
+        self.col_top = top;
+        self.col_bot = bot;
+        self.b_top = b_top;
+        self.jump = jump;
         self.rcol = rcol;
-        let res = band.factor();
-        if res.is_ok() {
-            band.solve(&mut self.x);
-        }
-        self.band = band;
+        self.b_bot = b_bot;
         res.map_err(|e| RtError::Numerical {
             message: format!(
                 "mode {m}: singular boundary-condition system (pivot {})",
@@ -671,14 +666,8 @@ impl Solver {
                     umu < 0.0 && (theta0 - thetap).abs() <= AUREOLE_DEG && (full || nadir);
                 for lu in 0..p.utau.len() {
                     let (q, t) = (self.lev_layer[lu], self.lev_taup[lu]);
-                    let mut d = correction::single_scatter(
-                        &self.phasa,
-                        &self.taucp,
-                        q,
-                        t,
-                        umu,
-                        umu0,
-                    );
+                    let mut d =
+                        correction::single_scatter(&self.phasa, &self.taucp, q, t, umu, umu0);
                     if aureole {
                         d -= correction::ims(
                             &self.layers,

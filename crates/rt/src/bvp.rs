@@ -1,0 +1,198 @@
+//! The boundary-condition system of one Fourier mode (STWJ eqs. 17–19: top illumination, continuity
+//! at every interface, Lambertian ground), solved by block elimination layer by layer instead of as
+//! one `2nn·L` band matrix.
+//!
+//! Layer `l` has `nn` amplitudes `x⁺` of the columns decaying downward from its top and `nn`
+//! amplitudes `x⁻` of the columns decaying upward from its bottom (DISORT's scaled form: every column
+//! value is ≤ 1 in size). A downward sweep keeps the relation `x⁺_l = R_l x⁻_l + r_l`:
+//!
+//! * top: the `nn` downward rows give `R_0`, `r_0` (an `nn × nn` LU);
+//! * interface `l | l+1`: the `2nn` continuity rows, with `x⁺_l` eliminated, are solved (`2nn × 2nn`
+//!   LU with partial pivoting) for `x⁻_l = S_l x⁻_{l+1} + s_l` and `x⁺_{l+1} = R_{l+1} x⁻_{l+1} + r_{l+1}`;
+//! * ground: the `nn` upward rows give `x⁻_{L-1}`, then the stored relations are unwound upward.
+//!
+//! This is block Gaussian elimination of the same system in its natural block order, with pivoting
+//! inside each `2nn` block (the blocks are square and well conditioned: the dominant component of each
+//! column sits on the block diagonal). It costs about `(2 + 16/3 + 8) nn³ ≈ 15 nn³` per interface,
+//! against `≈ 36 nn³` per layer for the band LU with bandwidths `3nn - 1` (LINPACK `gbfa`, DISORT's
+//! choice) and `≈ 43 nn³` for the dense LU of two layers.
+use crate::banded::{BandMatrix, Singular};
+
+/// Work space of the block sweep, reused between modes and solves.
+#[derive(Debug, Clone, Default)]
+pub struct BlockSweep {
+    lu: BandMatrix,
+    /// `R_l` row-major (`rm[l][i * nn + c]`), `r_l`, `S_l`, `s_l` per layer.
+    rm: Vec<f64>,
+    rv: Vec<f64>,
+    sm: Vec<f64>,
+    sv: Vec<f64>,
+    /// Right-hand sides, row-major.
+    rhs: Vec<f64>,
+}
+
+/// Inputs of one mode's boundary-condition system; column values are stored `[d * 2nn + col]` per
+/// layer (`d < nn` upward directions, `col < nn` the columns decaying downward from the layer top).
+pub struct BoundarySystem<'a> {
+    pub nn: usize,
+    pub nl: usize,
+    /// Column values at the top and at the bottom of each layer (`nl` blocks of `(2nn)²`).
+    pub top: &'a [f64],
+    pub bottom: &'a [f64],
+    /// Right-hand side of the `nn` downward rows at the top.
+    pub b_top: &'a [f64],
+    /// Per interface `l | l+1`: particular-solution jump `Z_{l+1} - Z_l` at the interface (`2nn`).
+    pub jump: &'a [f64],
+    /// Ground: reflected part `ρ_c` of each column of the bottom layer, subtracted from every upward
+    /// row, and the right-hand side of the `nn` upward rows.
+    pub refl_col: &'a [f64],
+    pub b_bottom: &'a [f64],
+}
+
+/// `row += a * x`.
+#[inline]
+fn axpy(row: &mut [f64], a: f64, x: &[f64]) {
+    for (r, v) in row.iter_mut().zip(x) {
+        *r += a * v;
+    }
+}
+
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl BlockSweep {
+    /// Solves the system into `x` (`x[2nn·l + col]`).
+    pub fn solve(&mut self, sys: &BoundarySystem, x: &mut Vec<f64>) -> Result<(), Singular> {
+        let (nn, nl) = (sys.nn, sys.nl);
+        let n2 = 2 * nn;
+        let nb = n2 * n2;
+        let q = nn * nn;
+        self.rm.resize(nl * q, 0.0);
+        self.rv.resize(nl * nn, 0.0);
+        self.sm.resize(nl * q, 0.0);
+        self.sv.resize(nl * nn, 0.0);
+        x.clear();
+        x.resize(n2 * nl, 0.0);
+
+        // top: D⁺ x⁺ + D⁻ x⁻ = b  ⇒  [R_0 | r_0] = (D⁺)⁻¹ [-D⁻ | b]
+        let t0 = &sys.top[..nb];
+        {
+            let a = self.lu.reset_dense(nn);
+            for i in 0..nn {
+                a[i * nn..(i + 1) * nn].copy_from_slice(&t0[(nn + i) * n2..(nn + i) * n2 + nn]);
+            }
+        }
+        self.lu.factor()?;
+        let w = nn + 1;
+        self.rhs.resize(nn * w, 0.0);
+        for i in 0..nn {
+            let row = &mut self.rhs[i * w..(i + 1) * w];
+            for (r, v) in row[..nn]
+                .iter_mut()
+                .zip(&t0[(nn + i) * n2 + nn..(nn + i + 1) * n2])
+            {
+                *r = -v;
+            }
+            row[nn] = sys.b_top[i];
+        }
+        self.lu.solve_many(&mut self.rhs[..nn * w], w);
+        for i in 0..nn {
+            let row = &self.rhs[i * w..(i + 1) * w];
+            self.rm[i * nn..(i + 1) * nn].copy_from_slice(&row[..nn]);
+            self.rv[i] = row[nn];
+        }
+
+        // interfaces: [Tb⁺R + Tb⁻ | -Ta'⁺] [x⁻; x⁺'] = [Ta'⁻ | jump - Tb⁺ r] [x⁻'; 1]
+        for l in 0..nl.saturating_sub(1) {
+            let tb = &sys.bottom[l * nb..(l + 1) * nb];
+            let ta = &sys.top[(l + 1) * nb..(l + 2) * nb];
+            let (rl, vl) = (&self.rm[l * q..(l + 1) * q], &self.rv[l * nn..(l + 1) * nn]);
+            {
+                let a = self.lu.reset_dense(n2);
+                for d in 0..n2 {
+                    let (trow, arow) = (&tb[d * n2..(d + 1) * n2], &mut a[d * n2..(d + 1) * n2]);
+                    let (left, right) = arow.split_at_mut(nn);
+                    left.copy_from_slice(&trow[nn..]);
+                    for (k, &t) in trow[..nn].iter().enumerate() {
+                        axpy(left, t, &rl[k * nn..(k + 1) * nn]);
+                    }
+                    for (r, v) in right.iter_mut().zip(&ta[d * n2..d * n2 + nn]) {
+                        *r = -v;
+                    }
+                }
+            }
+            self.lu.factor()?;
+            self.rhs.resize(n2 * w, 0.0);
+            let jump = &sys.jump[l * n2..(l + 1) * n2];
+            for d in 0..n2 {
+                let row = &mut self.rhs[d * w..(d + 1) * w];
+                row[..nn].copy_from_slice(&ta[d * n2 + nn..(d + 1) * n2]);
+                row[nn] = jump[d] - dot(&tb[d * n2..d * n2 + nn], vl);
+            }
+            self.lu.solve_many(&mut self.rhs[..n2 * w], w);
+            // rows 0..nn → S_l, s_l; rows nn..2nn → R_{l+1}, r_{l+1}
+            for i in 0..nn {
+                let (rs, rr) = (
+                    &self.rhs[i * w..(i + 1) * w],
+                    &self.rhs[(nn + i) * w..(nn + i + 1) * w],
+                );
+                self.sm[l * q + i * nn..l * q + (i + 1) * nn].copy_from_slice(&rs[..nn]);
+                self.sv[l * nn + i] = rs[nn];
+                self.rm[(l + 1) * q + i * nn..(l + 1) * q + (i + 1) * nn]
+                    .copy_from_slice(&rr[..nn]);
+                self.rv[(l + 1) * nn + i] = rr[nn];
+            }
+        }
+
+        // ground: G x = b with G[i][c] = Tb[i][c] - ρ_c, and x⁺ = R x⁻ + r
+        let lb = nl - 1;
+        let tb = &sys.bottom[lb * nb..(lb + 1) * nb];
+        let (rl, vl) = (
+            &self.rm[lb * q..(lb + 1) * q],
+            &self.rv[lb * nn..(lb + 1) * nn],
+        );
+        let rho = sys.refl_col;
+        let xl = &mut x[n2 * lb..n2 * (lb + 1)];
+        {
+            let a = self.lu.reset_dense(nn);
+            for i in 0..nn {
+                let trow = &tb[i * n2..(i + 1) * n2];
+                let arow = &mut a[i * nn..(i + 1) * nn];
+                let mut b = sys.b_bottom[i];
+                for c in 0..nn {
+                    arow[c] = trow[nn + c] - rho[nn + c];
+                }
+                for k in 0..nn {
+                    let g = trow[k] - rho[k];
+                    axpy(arow, g, &rl[k * nn..(k + 1) * nn]);
+                    b -= g * vl[k];
+                }
+                xl[nn + i] = b;
+            }
+        }
+        self.lu.factor()?;
+        self.lu.solve(&mut xl[nn..]);
+
+        // unwind: x⁺_l = R_l x⁻_l + r_l, x⁻_{l-1} = S_{l-1} x⁻_l + s_{l-1}
+        for l in (0..nl).rev() {
+            if l + 1 < nl {
+                let (head, tail) = x.split_at_mut(n2 * (l + 1));
+                let xm_next = &tail[nn..n2];
+                let xm = &mut head[n2 * l + nn..n2 * (l + 1)];
+                let sl = &self.sm[l * q..(l + 1) * q];
+                for i in 0..nn {
+                    xm[i] = self.sv[l * nn + i] + dot(&sl[i * nn..(i + 1) * nn], xm_next);
+                }
+            }
+            let xl = &mut x[n2 * l..n2 * (l + 1)];
+            let (xp, xm) = xl.split_at_mut(nn);
+            let rl = &self.rm[l * q..(l + 1) * q];
+            for i in 0..nn {
+                xp[i] = self.rv[l * nn + i] + dot(&rl[i * nn..(i + 1) * nn], xm);
+            }
+        }
+        Ok(())
+    }
+}
