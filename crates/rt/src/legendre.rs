@@ -72,10 +72,15 @@ impl LegendreTable {
         if out.len() > 1 {
             out[1] = x;
         }
+        let n = out.len();
         let (mut p0, mut p1) = (1.0, x);
-        for l in 2..out.len() {
-            let p2 = self.a[l] * x * p1 - self.b[l] * p0;
-            out[l] = p2;
+        for ((o, &a), &b) in out[2.min(n)..]
+            .iter_mut()
+            .zip(&self.a[2.min(n)..n])
+            .zip(&self.b[2.min(n)..n])
+        {
+            let p2 = a * x * p1 - b * p0;
+            *o = p2;
             p0 = p1;
             p1 = p2;
         }

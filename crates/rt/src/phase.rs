@@ -40,11 +40,13 @@ pub fn moments(phase: &PhaseFunction, nmom: Option<usize>, chi: &mut Vec<f64>) {
                 None if *g == 0.0 => 0,
                 None => ((HG_MOMENT_FLOOR.ln() / g.abs().ln()).ceil() as usize).min(HG_MAX_MOMENTS),
             };
+            chi.reserve(n + 1);
             let mut p = 1.0;
-            for _ in 0..=n {
-                chi.push(p);
+            chi.extend((0..=n).map(|_| {
+                let v = p;
                 p *= g;
-            }
+                v
+            }));
         }
         PhaseFunction::Moments(m) => chi.extend_from_slice(m),
     }
@@ -74,19 +76,17 @@ impl ScaledLayer {
             self.chi_s
                 .push(if f < 1.0 { (c - f) / (1.0 - f) } else { 0.0 });
         }
-        self.wchi.clear();
-        self.wchi.extend(
-            self.chi
-                .iter()
-                .enumerate()
-                .map(|(k, c)| (2 * k + 1) as f64 * c),
-        );
-        self.wchi_s.clear();
-        self.wchi_s.extend(
-            self.chi_s
-                .iter()
-                .enumerate()
-                .map(|(k, c)| (2 * k + 1) as f64 * c),
-        );
+        weighted(&self.chi, &mut self.wchi);
+        weighted(&self.chi_s, &mut self.wchi_s);
     }
+}
+
+/// `out_k = (2k + 1) chi_k`.
+fn weighted(chi: &[f64], out: &mut Vec<f64>) {
+    out.clear();
+    let mut w = -1.0;
+    out.extend(chi.iter().map(|c| {
+        w += 2.0;
+        w * c
+    }));
 }

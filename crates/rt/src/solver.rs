@@ -629,7 +629,8 @@ impl Solver {
         let mut pl_mu0 = std::mem::take(&mut self.pl_mu0);
         pl_mu.resize(npl, 0.0);
         pl_mu0.resize(npl, 0.0);
-        if !full {
+        // azimuthal average P_k(μ) P_k(-μ0), needed only off the nadir/zenith
+        if !full && p.umu.iter().any(|u| u.abs() != 1.0) {
             self.legendre.series(-umu0, &mut pl_mu0);
         }
         // without azimuth dependence every phi column gets the same correction
