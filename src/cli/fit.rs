@@ -4,7 +4,7 @@
 use anyhow::{Context, bail};
 use chimes::fit::identifiability::analyse;
 use chimes::fit::report::{FitReport, write_outputs};
-use chimes::fit::scenario::{Scenario, ScenarioOptions, synthesize};
+use chimes::fit::scenario::{Scenario, ScenarioOptions, synthesize_into};
 use chimes::fit::{Method, run_fit};
 use chimes::noise::{NoiseModel, PerBand};
 use std::path::PathBuf;
@@ -15,7 +15,7 @@ use std::time::Instant;
 pub struct Args {
     /// Scenario TOML (see fits/README.md).
     pub scenario: PathBuf,
-    /// Output directory (required unless --synthesize).
+    /// Output directory (required unless --synthesize; with --synthesize the panel files go there).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Override the scenario's [fit] method (nelder-mead, particle-swarm, lbfgs, gauss-newton, grid, global-local).
@@ -69,7 +69,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let noise = (args.snr > 0.0).then(|| NoiseModel::Snr {
             snr: PerBand::All(args.snr),
         });
-        for p in synthesize(&args.scenario, &pairs, noise.as_ref(), args.seed)? {
+        for p in synthesize_into(
+            &args.scenario,
+            &pairs,
+            noise.as_ref(),
+            args.seed,
+            args.out.as_deref(),
+        )? {
             if !args.quiet {
                 println!("wrote {}", p.display());
             }

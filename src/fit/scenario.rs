@@ -545,6 +545,18 @@ pub fn synthesize(
     noise: Option<&NoiseModel>,
     seed: u64,
 ) -> Result<Vec<PathBuf>> {
+    synthesize_into(path, truth, noise, seed, None)
+}
+
+/// As [`synthesize`], but with `out_dir` the files keep their names and go to `out_dir` instead of beside
+/// the scenario (e.g. a noise-free copy next to the noisy panels).
+pub fn synthesize_into(
+    path: &Path,
+    truth: &[(String, f64)],
+    noise: Option<&NoiseModel>,
+    seed: u64,
+    out_dir: Option<&Path>,
+) -> Result<Vec<PathBuf>> {
     use rand::SeedableRng;
     let file: ScenarioFile = crate::io::config::load_toml(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
@@ -590,15 +602,19 @@ pub fn synthesize(
             .column
             .clone()
             .unwrap_or_else(|| "radiance_w_m2_sr_um".into());
-        let dest = resolve(
-            base,
-            panel.measured.as_ref().ok_or_else(|| {
-                ChimesError::invalid(
-                    format!("panel {:?}", panel.name),
-                    "--synthesize writes CSVs: give `measured`",
-                )
-            })?,
-        );
+        let measured = panel.measured.as_ref().ok_or_else(|| {
+            ChimesError::invalid(
+                format!("panel {:?}", panel.name),
+                "--synthesize writes CSVs: give `measured`",
+            )
+        })?;
+        let dest = match (out_dir, measured.file_name()) {
+            (Some(d), Some(name)) => {
+                std::fs::create_dir_all(d).map_err(|e| ChimesError::io(d, e))?;
+                d.join(name)
+            }
+            _ => resolve(base, measured),
+        };
         crate::io::spectra_csv::write_spectra_csv(
             &dest,
             &parts.centres_nm,
