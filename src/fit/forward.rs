@@ -84,6 +84,9 @@ pub enum Background {
     Homogeneous,
     /// Small target in a background of the given reflectance on the fine grid (eq. 13).
     Reflectance(Vec<f64>),
+    /// Small target in the scene-mean background (eq. 13), the reflectance inverted from the scene-mean
+    /// radiance under the atmosphere of each evaluation.
+    SceneMean(super::background::SceneMeanBackground),
 }
 
 /// One panel's surface on the atmosphere's fine wavelength grid.
@@ -129,6 +132,14 @@ impl PanelSurface {
                 ));
             }
             check(b, &bf)?;
+        }
+        if let Background::SceneMean(m) = &self.background
+            && m.band_radiance_w_m2_sr_um.len() != m.usable.len()
+        {
+            return Err(ChimesError::invalid(
+                format!("panel {:?} background", self.name),
+                "scene mean and its band mask differ in length",
+            ));
         }
         Ok(())
     }
@@ -185,20 +196,33 @@ impl AtmospherePanelModel {
         self.source.as_ref()
     }
 
-    /// Fine-grid at-sensor radiance of one panel under `atm` (eq. 11 or 13), written into `out`.
-    pub fn panel_fine_radiance(atm: &AtmosphereSpectrum, panel: &PanelSurface, out: &mut [f64]) {
+    /// Fine-grid at-sensor radiance of one panel under `atm` (eq. 11 or 13), written into `out`; `bands`
+    /// (the sensor) is needed to invert a scene-mean background.
+    pub fn panel_fine_radiance(
+        atm: &AtmosphereSpectrum,
+        panel: &PanelSurface,
+        bands: &dyn BandProjection,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let small_target = |b: &[f64], out: &mut [f64]| {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = atm.radiance_small_target_at(i, panel.reflectance[i], b[i]);
+            }
+        };
         match &panel.background {
             Background::Homogeneous => {
                 for (i, o) in out.iter_mut().enumerate() {
                     *o = atm.radiance_lambertian_at(i, panel.reflectance[i]);
                 }
             }
-            Background::Reflectance(b) => {
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o = atm.radiance_small_target_at(i, panel.reflectance[i], b[i]);
-                }
+            Background::Reflectance(b) => small_target(b, out),
+            Background::SceneMean(m) => {
+                let mut b = vec![0.0; out.len()];
+                m.fine_reflectance_into(atm, bands, &mut b)?;
+                small_target(&b, out);
             }
         }
+        Ok(())
     }
 }
 
@@ -232,7 +256,7 @@ impl PanelForwardModel for AtmospherePanelModel {
         let nb = self.bands.n_bands();
         let fine = &mut scratch[..n];
         for (p, panel) in self.panels.iter().enumerate() {
-            Self::panel_fine_radiance(&atm, panel, fine);
+            Self::panel_fine_radiance(&atm, panel, self.bands.as_ref(), fine)?;
             self.bands.project(fine, &mut out[p * nb..(p + 1) * nb]);
         }
         Ok(())

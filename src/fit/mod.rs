@@ -6,7 +6,9 @@
 //! * [`problem`] / [`objective`]: [`FitProblem`] (bounds, measured panels, noise, masks; NRMSE or χ²);
 //! * [`solvers`]: argmin-based Nelder–Mead, particle swarm, L-BFGS, Gauss–Newton/LM, grid, multistart;
 //! * [`identifiability`]: FD Hessian, correlations, degeneracy of (Cw, R) and the optical-depth reparameterisation;
-//! * [`scenario`] / [`panels`]: the TOML scenario and measured-panel loading; [`report`]: output files.
+//! * [`scenario`] / [`panels`]: the TOML scenario and measured-panel loading; [`report`]: output files;
+//! * [`background`]: the scene-mean background of eq. 13 (`background = "scene mean"`).
+pub mod background;
 pub mod forward;
 pub mod objective;
 pub mod problem;

@@ -16,6 +16,14 @@ pub enum ReflectanceSpec {
     File(PathBuf),
 }
 
+impl ReflectanceSpec {
+    /// The keyword `"scene mean"` (a background only): the scene's mean reflectance, see
+    /// [`super::background`].
+    pub fn is_scene_mean(&self) -> bool {
+        matches!(self, Self::File(p) if p.as_os_str() == "scene mean")
+    }
+}
+
 /// Measured band radiance of one panel as read (before masking).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeasuredSpectrum {
@@ -218,7 +226,30 @@ pub fn used_bands(
 /// col_start, col_end]` (half-open); pixels holding the header's `data ignore value` are skipped. The header's
 /// `wavelength` list (nm) is used to check the sensor bands.
 pub fn read_measured_cube(path: &Path, roi: [usize; 4]) -> Result<MeasuredSpectrum> {
+    roi_mean(&crate::io::envi::EnviCube::open(path)?, path, roi)
+}
+
+/// Mean radiance of every valid pixel of an ENVI cube (the scene mean of `background = "scene mean"`);
+/// bands marked bad in the header's `bbl` are `None`.
+pub fn read_cube_scene_mean(path: &Path) -> Result<MeasuredSpectrum> {
     let cube = crate::io::envi::EnviCube::open(path)?;
+    let (rows, cols, _) = cube.shape();
+    let mut m = roi_mean(&cube, path, [0, rows, 0, cols])?;
+    if let Some(bbl) = &cube.header.bbl {
+        for (v, good) in m.radiance_w_m2_sr_um.iter_mut().zip(bbl) {
+            if !good {
+                *v = None;
+            }
+        }
+    }
+    Ok(m)
+}
+
+fn roi_mean(
+    cube: &crate::io::envi::EnviCube,
+    path: &Path,
+    roi: [usize; 4],
+) -> Result<MeasuredSpectrum> {
     let (rows, cols, bands) = cube.shape();
     let [r0, r1, c0, c1] = roi;
     if !(r0 < r1 && r1 <= rows && c0 < c1 && c1 <= cols) {

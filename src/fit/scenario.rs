@@ -62,8 +62,12 @@ pub struct PanelSection {
     pub roi: Option<[usize; 4]>,
     /// Radiance column of the measured CSV (default: its only value column).
     pub column: Option<String>,
-    /// Background reflectance around the panel for eq. 13 (number or CSV); absent = homogeneous eq. 11.
+    /// Background reflectance around the panel for eq. 13 (number, CSV, or `"scene mean"`: the scene's
+    /// mean reflectance inverted from the mean radiance of `cube` or of `scene_mean_radiance`); absent =
+    /// homogeneous eq. 11.
     pub background: Option<ReflectanceSpec>,
+    /// Scene-mean radiance CSV (like `measured`) for `background = "scene mean"` when the panel has no cube.
+    pub scene_mean_radiance: Option<PathBuf>,
     /// Column of the background CSV.
     pub background_column: Option<String>,
     /// Weight in the combined NRMSE objective.
@@ -275,6 +279,48 @@ fn sensor_bands(
     BandSet::gaussian("measured", w, &vec![fwhm; w.len()])
 }
 
+/// Largest allowed |measured wavelength − band centre| per band, nm.
+fn band_tolerance_nm(file: &ScenarioFile, fwhm_nm: &[f64]) -> Vec<f64> {
+    fwhm_nm
+        .iter()
+        .map(|f| {
+            file.sensor
+                .wavelength_tolerance_nm
+                .unwrap_or((0.25 * f).max(0.5))
+        })
+        .collect()
+}
+
+/// The scene mean of `background = "scene mean"`: the whole `cube` of the panel, else `scene_mean_radiance`.
+fn scene_mean_background(
+    file: &ScenarioFile,
+    p: &PanelSection,
+    base: &Path,
+    centres_nm: &[f64],
+    fwhm_nm: &[f64],
+) -> Result<super::background::SceneMeanBackground> {
+    let m = match (&p.cube, &p.scene_mean_radiance) {
+        (_, Some(csv)) => read_measured_csv(&resolve(base, csv), None)?,
+        (Some(cube), None) => super::panels::read_cube_scene_mean(&resolve(base, cube))?,
+        (None, None) => {
+            return Err(ChimesError::invalid(
+                format!("panel {:?}.background", p.name),
+                "\"scene mean\" needs the panel's `cube` (its mean over all pixels is taken) or `scene_mean_radiance` (CSV)",
+            ));
+        }
+    };
+    check_against_bands(&m, centres_nm, &band_tolerance_nm(file, fwhm_nm))?;
+    super::background::SceneMeanBackground::new(
+        m.path.display().to_string(),
+        centres_nm.to_vec(),
+        m.radiance_w_m2_sr_um
+            .iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect(),
+        &file.bands_exclude,
+    )
+}
+
 /// The measurement-independent part of a scenario: the direct forward model and the free parameters.
 pub struct ForwardParts {
     /// Direct forward model (atmosphere → eq. 11/13 → bands).
@@ -362,6 +408,9 @@ pub fn forward_parts(
         )?;
         let background = match &p.background {
             None => Background::Homogeneous,
+            Some(b) if b.is_scene_mean() => {
+                Background::SceneMean(scene_mean_background(file, p, base, &centres_nm, &fwhm_nm)?)
+            }
             Some(b) => Background::Reflectance(reflectance_on_grid(
                 b,
                 p.background_column.as_deref(),
@@ -422,15 +471,7 @@ impl Scenario {
             measured.first().and_then(|m| m.wavelength_nm.as_deref()),
         )?;
         let centres = parts.centres_nm.clone();
-        let tol: Vec<f64> = parts
-            .fwhm_nm
-            .iter()
-            .map(|f| {
-                file.sensor
-                    .wavelength_tolerance_nm
-                    .unwrap_or((0.25 * f).max(0.5))
-            })
-            .collect();
+        let tol = band_tolerance_nm(&file, &parts.fwhm_nm);
         let mut panels = Vec::new();
         for (p, m) in file.panels.iter().zip(&measured) {
             check_against_bands(m, &centres, &tol)?;
