@@ -112,6 +112,28 @@ fn chimes_fit_selene_end_to_end() {
     );
     assert!(j["identifiability"]["degenerate"].as_bool().unwrap());
     assert!(j["nrmse_fit"]["white"].as_f64().unwrap() > 0.9);
+    // The (δ, R) scenario fixes δ = 3 Cw R / (2 ρw r) = 0.9508 of the same panels (eq. 25).
+    let tau_out = out.path().join("tau");
+    let st = Command::new(env!("CARGO_BIN_EXE_chimes"))
+        .args([
+            "fit",
+            &format!("{root}/fits/selene/fit_tau.toml"),
+            "--quiet",
+            "--out",
+        ])
+        .arg(&tau_out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tau_out.join("fit.json")).unwrap()).unwrap();
+    let delta = j["parameters"]["cloud.optical_depth"].as_f64().unwrap();
+    let want = 3.0 * 0.22 * 24.0 / (2.0 * 8.33);
+    assert!(
+        (delta - want).abs() < 5e-3 * want,
+        "δ = {delta}, truth {want}"
+    );
+    assert!(!j["identifiability"]["degenerate"].as_bool().unwrap());
     // A bad scenario path is a one-line error and a non-zero exit.
     let o = Command::new(env!("CARGO_BIN_EXE_chimes"))
         .args(["fit", "nope.toml", "--out"])

@@ -1,5 +1,5 @@
-//! `chimes mcmc` and `chimes sweep` end to end on the Selene scenario (fits/selene, LUT over the analytic
-//! stand-in model) with `[mcmc]`/`[prior]`/`[sweep]` sections added: outputs exist and parse, a too-short
+//! `chimes mcmc` and `chimes sweep` end to end on the Selene scenario (fits/selene, LUT over the embedded
+//! atmosphere model) with `[mcmc]`/`[prior]`/`[sweep]` sections added: outputs exist and parse, a too-short
 //! chain is reported with how long to run, and a run continued with `--resume` writes the same chain as
 //! one uninterrupted run.
 use std::path::{Path, PathBuf};
@@ -27,7 +27,15 @@ fn scenario(dir: &Path) -> PathBuf {
     for f in ["measured_white.csv", "measured_black.csv"] {
         std::fs::copy(src.join(f), dir.join(f)).unwrap();
     }
-    let text = std::fs::read_to_string(src.join("fit.toml")).unwrap() + EXTRA;
+    // These tests check the machinery, not the accuracy: a coarse LUT over the embedded model (5 × 5
+    // nodes instead of 17 × 17), built once per test and shared by its runs through one cache.
+    let text = std::fs::read_to_string(src.join("fit.toml"))
+        .unwrap()
+        .replace(
+            "lut_nodes = 17",
+            "lut_nodes = 5\nlut_test_points = 4\ncache_dir = \"cache\"",
+        )
+        + EXTRA;
     let p = dir.join("scenario.toml");
     std::fs::write(&p, text).unwrap();
     p
