@@ -58,8 +58,8 @@ def build_state(p: dict):
     s.lamber = True
     s.planck = False
     s.quiet = True
-    s.intensity_correction = True
-    s.old_intensity_correction = True
+    s.intensity_correction = bool(p.get("intensity_correction", True))
+    s.old_intensity_correction = bool(p.get("old_intensity_correction", True))
     s.allocate()
     s.dtauc = np.array([l["dtau"] for l in p["layers"]], dtype=float)
     s.ssalb = np.array([l["ssa"] for l in p["layers"]], dtype=float)

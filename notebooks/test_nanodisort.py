@@ -78,7 +78,17 @@ def _random_problem(rng: np.random.Generator) -> dict:
 
 def test_random_layered_problems_match_cdisort(tmp_path: Path) -> None:
     rng = np.random.default_rng(20261213)
-    problems = [random_problem(rng) for _ in range(40)]
+    check_against_cdisort([random_problem(rng) for _ in range(40)], tmp_path)
+
+
+def test_without_intensity_correction_matches_cdisort(tmp_path: Path) -> None:
+    """`intensity_correction = false`: the plain delta-M radiances of both codes."""
+    rng = np.random.default_rng(20261214)
+    problems = [dict(random_problem(rng), intensity_correction=False) for _ in range(15)]
+    check_against_cdisort(problems, tmp_path)
+
+
+def check_against_cdisort(problems: list[dict], tmp_path: Path) -> None:
     ours = chimes_rt(problems, tmp_path)
     worst_flux, worst_rad = 0.0, 0.0
     for i, (p, o) in enumerate(zip(problems, ours)):

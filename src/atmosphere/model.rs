@@ -246,7 +246,7 @@ impl<'a> State<'a> {
         let tau_above_sensor = opt.tau_between(s, n);
         let tau_below_sensor = opt.tau_between(0, s);
         let nadir = (self.mu_v - 1.0).abs() < 1e-12;
-        let mut p = Problem {
+        let p = Problem {
             layers: opt.solver_layers(self.nmom),
             nstr: self.cfg.solver.streams,
             nmom: None,
@@ -264,9 +264,9 @@ impl<'a> State<'a> {
                 OutputMode::Full
             },
         };
-        let black = solver.solve(&p)?;
-        p.albedo = 1.0;
-        let white = solver.solve(&p)?;
+        // both grounds in one call: the layer eigen-solutions are shared, only the ground differs
+        let both = solver.solve_albedos(&p, &[0.0, 1.0])?;
+        let (black, white) = (&both[0], &both[1]);
         let f0 = black.rfldir[2] + black.rfldn[2];
         let f1 = white.rfldir[2] + white.rfldn[2];
         let l0 = black.uu[0][1][0];

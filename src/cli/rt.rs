@@ -44,6 +44,10 @@ fn solve_one(
     let pj: ProblemJson =
         serde_json::from_value(v).with_context(|| format!("{what}: not a problem object"))?;
     let p = pj.to_problem().with_context(|| what.to_string())?;
+    solver.set_intensity_correction(
+        pj.intensity_correction()
+            .with_context(|| what.to_string())?,
+    );
     let s = solver.solve(&p).with_context(|| what.to_string())?;
     Ok(serde_json::to_value(SolutionJson::from(&s))?)
 }

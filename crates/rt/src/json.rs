@@ -54,9 +54,12 @@ pub struct ProblemJson {
     /// DISORT's azimuth-series convergence criterion; accepted, the series is never truncated early.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub accur: Option<f64>,
-    /// Accepted for compatibility; the Nakajima–Tanaka TMS/IMS corrections are always applied.
+    /// DISORT's switch of the intensity corrections (default true); see
+    /// [`ProblemJson::intensity_correction`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub intensity_correction: Option<bool>,
+    /// DISORT's choice of correction: true (the default here) is the Nakajima–Tanaka TMS/IMS of
+    /// DISORT 2, the one implemented; false (DISORT 4's Buras–Emde–Mayer correction) is refused.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub old_intensity_correction: Option<bool>,
 }
@@ -147,6 +150,23 @@ impl PhaseJson {
 
 impl ProblemJson {
     /// Converts to a [`Problem`] (validated later by the solver).
+    /// Whether the intensity corrections apply, from `intensity_correction` and
+    /// `old_intensity_correction` (pass it to [`Solver::set_intensity_correction`](crate::Solver::set_intensity_correction)).
+    /// Every record of `../shared/refs/disort` has both true: TMS/IMS as in disotest.
+    pub fn intensity_correction(&self) -> Result<bool, RtError> {
+        match (self.intensity_correction, self.old_intensity_correction) {
+            (Some(false), _) => Ok(false),
+            (_, Some(false)) => Err(invalid(
+                "old_intensity_correction".into(),
+                "only the Nakajima-Tanaka TMS/IMS correction of DISORT 2 (old_intensity_correction \
+                 = true) is implemented, not the DISORT 4 Buras-Emde-Mayer correction; set it to \
+                 true, or intensity_correction = false for no correction"
+                    .into(),
+            )),
+            _ => Ok(true),
+        }
+    }
+
     pub fn to_problem(&self) -> Result<Problem, RtError> {
         let layers = self
             .layers

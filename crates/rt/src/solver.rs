@@ -53,6 +53,8 @@ pub struct Solver {
     b_top: Vec<f64>,
     b_bot: Vec<f64>,
     jump: Vec<f64>,
+    /// If true, the TMS/IMS intensity corrections are skipped (DISORT's `intensity_correction = false`).
+    no_intensity_correction: bool,
     /// Per user angle: `Σ_l w_l Λ_l(μ_u) Λ_l(μ_i)` split by parity (source-function projections).
     yproj: Vec<f64>,
 }
@@ -61,6 +63,13 @@ impl Solver {
     /// A solver with empty buffers.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Switches the Nakajima–Tanaka TMS/IMS intensity corrections on (the default) or off. Off, the
+    /// radiances are those of the delta-M scaled problem alone, as DISORT's
+    /// `intensity_correction = false`; fluxes do not change.
+    pub fn set_intensity_correction(&mut self, on: bool) {
+        self.no_intensity_correction = !on;
     }
 
     /// Solves `p`.
@@ -188,7 +197,7 @@ impl Solver {
             }
             break;
         }
-        if want_uu && p.fbeam > 0.0 {
+        if want_uu && p.fbeam > 0.0 && !self.no_intensity_correction {
             let (first, rest) = outs.split_at_mut(1);
             let before: Vec<Vec<Vec<f64>>> = if rest.is_empty() {
                 Vec::new()

@@ -408,3 +408,55 @@ fn several_albedos_at_once_equal_separate_solves() {
         matches!(solver.solve_albedos(&p, &[0.5, 1.5]), Err(RtError::Invalid { field, .. }) if field == "albedos[1]")
     );
 }
+
+#[test]
+fn intensity_correction_keys_are_honoured() {
+    use chimes_rt::json::ProblemJson;
+    let base = serde_json::json!({
+        "layers": [{"dtau": 0.5, "ssa": 0.9, "phase": {"type": "hg", "g": 0.8}}],
+        "nstr": 8, "nmom": 64, "umu0": 0.6, "phi0": 0.0, "fbeam": 1.0,
+        "utau": [0.0, 0.5], "umu": [-1.0, -0.5, 0.5, 1.0], "phi": [0.0, 90.0]
+    });
+    let with = |k: &str, v: bool| {
+        let mut j = base.clone();
+        j[k] = serde_json::Value::Bool(v);
+        serde_json::from_value::<ProblemJson>(j).unwrap()
+    };
+    // the DISORT 4 correction is refused with the field named; off and default are accepted
+    let e = with("old_intensity_correction", false)
+        .intensity_correction()
+        .unwrap_err();
+    assert!(e.to_string().contains("old_intensity_correction"), "{e}");
+    assert!(
+        !with("intensity_correction", false)
+            .intensity_correction()
+            .unwrap()
+    );
+    let pj: ProblemJson = serde_json::from_value(base.clone()).unwrap();
+    assert!(pj.intensity_correction().unwrap());
+    // off: fluxes unchanged; radiance unchanged where the phase function is not truncated
+    // (isotropic: exact and delta-M single scattering coincide), changed for HG g = 0.8
+    let mut s = Solver::new();
+    for (phase, changes) in [(hg(0.8), true), (PhaseFunction::Isotropic, false)] {
+        let mut p = pj.to_problem().unwrap();
+        p.layers[0].phase = phase;
+        s.set_intensity_correction(true);
+        let on = s.solve(&p).unwrap();
+        s.set_intensity_correction(false);
+        let off = s.solve(&p).unwrap();
+        assert_eq!(on.flup, off.flup);
+        assert_eq!(on.rfldn, off.rfldn);
+        let diff = on
+            .uu
+            .iter()
+            .flatten()
+            .flatten()
+            .zip(off.uu.iter().flatten().flatten())
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        if changes {
+            assert!(diff > 1e-4, "correction had no effect ({diff:e})");
+        } else {
+            assert!(diff < 1e-14, "isotropic radiance changed by {diff:e}");
+        }
+    }
+}

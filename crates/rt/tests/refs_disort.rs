@@ -53,6 +53,7 @@ fn check_file(name: &str, solver: &mut Solver) -> Worst {
         let id = case["id"].as_str().unwrap().to_string();
         let pj: ProblemJson = serde_json::from_value(case["inputs"].clone()).unwrap();
         let mut p = pj.to_problem().unwrap();
+        solver.set_intensity_correction(pj.intensity_correction().unwrap());
         p.mode = OutputMode::Full;
         let s = solver.solve(&p).unwrap_or_else(|e| panic!("{id}: {e}"));
         let o = &case["outputs"];
@@ -154,6 +155,7 @@ fn published_disotest_answers() {
             let id = case["id"].as_str().unwrap();
             let pj: ProblemJson = serde_json::from_value(case["inputs"].clone()).unwrap();
             let mut p = pj.to_problem().unwrap();
+            solver.set_intensity_correction(pj.intensity_correction().unwrap());
             p.mode = OutputMode::Full;
             let s = solver.solve(&p).unwrap();
             let idx: Vec<usize> = pr["utau_index_in_outputs"]
