@@ -4,7 +4,7 @@ use crate::RtError;
 use crate::bvp::{BlockSweep, BoundarySystem};
 use crate::correction;
 use crate::homogeneous::{LayerMode, ModeGeometry};
-use crate::integrate::{Term, down, up};
+use crate::integrate::{LayerSource, Segment, segment_source};
 use crate::legendre::{LegendreTable, assoc_legendre};
 use crate::phase::ScaledLayer;
 use crate::problem::{OutputMode, Problem, Solution};
@@ -53,6 +53,7 @@ pub struct Solver {
     b_top: Vec<f64>,
     b_bot: Vec<f64>,
     jump: Vec<f64>,
+    seg_exp: SegmentExps,
     /// If true, the TMS/IMS intensity corrections are skipped (DISORT's `intensity_correction = false`).
     no_intensity_correction: bool,
     /// Per user angle: `Σ_l w_l Λ_l(μ_u) Λ_l(μ_i)` split by parity (source-function projections).
@@ -485,6 +486,7 @@ impl Solver {
             .first()
             .and_then(|r| r.first())
             .map_or(0, |c| c.len());
+        self.segment_exponentials(p, umu0);
         for iu in 0..p.umu.len() {
             let umu = p.umu[iu];
             let lu_ = &self.lam_u[iu * nstr..(iu + 1) * nstr];
@@ -547,61 +549,65 @@ impl Solver {
                     self.amp[ab + n2 + 1] = gh * self.x[n2 * lc + nn];
                 }
             }
-            let seg = |s: &Self, lc: usize, t0: f64, t1: f64| -> f64 {
-                let (a, b) = (s.taucp[lc], s.taucp[lc + 1]);
-                let lm = &s.modes[lc];
-                let ab = na * lc;
-                let f = |term: Term| {
-                    if umu > 0.0 {
-                        up(term, a, b, t0, t1, umu)
-                    } else {
-                        down(term, a, b, t0, t1, -umu)
-                    }
-                };
-                let mut acc = s.amp[ab + n2] * f(Term::Beam(umu0));
-                for j in 0..nn {
-                    let (at, abt) = (s.amp[ab + j], s.amp[ab + nn + j]);
-                    if lm.conservative && j == 0 {
-                        acc += at * f(Term::Const)
-                            + abt * f(Term::Lin)
-                            + s.amp[ab + n2 + 1] * f(Term::Const);
-                    } else {
-                        if at != 0.0 {
-                            acc += at * f(Term::ExpTop(lm.k[j]));
-                        }
-                        if abt != 0.0 {
-                            acc += abt * f(Term::ExpBot(lm.k[j]));
-                        }
-                    }
-                }
-                acc
-            };
             // boundary radiance entering each layer along the direction
             self.below.clear();
             self.below.resize(nl, 0.0);
+            let whole = |s: &'_ Self, lc: usize| {
+                let dl = s.taucp[lc + 1] - s.taucp[lc];
+                let seg = Segment {
+                    dl,
+                    t_from_top: if umu > 0.0 { 0.0 } else { dl },
+                    e_dl: &s.seg_exp.lay_k[lc * nn..(lc + 1) * nn],
+                    e_far: None,
+                    beam_s: s.seg_exp.lay_b0[lc],
+                    beam_dl: s.seg_exp.lay_bd[lc],
+                };
+                segment_source(&s.layer_source(lc, na, umu0), &seg, umu)
+            };
             if umu > 0.0 {
                 let mut v = ibot;
                 for lc in (0..nl).rev() {
                     self.below[lc] = v;
-                    let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
-                    v = v * (-(b - a) / umu).exp() + seg(self, lc, a, b);
+                    let (add, tr) = whole(self, lc);
+                    v = v * tr + add;
                 }
             } else {
                 let mut v = itop;
                 for lc in 0..nl {
                     self.below[lc] = v;
-                    let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
-                    v = v * (-(b - a) / -umu).exp() + seg(self, lc, a, b);
+                    let (add, tr) = whole(self, lc);
+                    v = v * tr + add;
                 }
             }
             for lu in 0..p.utau.len() {
                 let (lc, t) = (self.lev_layer[lu], self.lev_taup[lu]);
                 let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
-                let val = if umu > 0.0 {
-                    self.below[lc] * (-(b - t) / umu).exp() + seg(self, lc, t, b)
+                let sx = &self.seg_exp;
+                let (ea, eb) = (
+                    &sx.lev_ka[lu * nn..(lu + 1) * nn],
+                    &sx.lev_kb[lu * nn..(lu + 1) * nn],
+                );
+                let seg = if umu > 0.0 {
+                    Segment {
+                        dl: b - t,
+                        t_from_top: t - a,
+                        e_dl: eb,
+                        e_far: Some(ea),
+                        beam_s: sx.lev_bt[lu],
+                        beam_dl: sx.lev_bu[lu],
+                    }
                 } else {
-                    self.below[lc] * (-(t - a) / -umu).exp() + seg(self, lc, a, t)
+                    Segment {
+                        dl: t - a,
+                        t_from_top: t - a,
+                        e_dl: ea,
+                        e_far: Some(eb),
+                        beam_s: sx.lay_b0[lc],
+                        beam_dl: sx.lev_bd[lu],
+                    }
                 };
+                let (add, tr) = segment_source(&self.layer_source(lc, na, umu0), &seg, umu);
+                let val = self.below[lc] * tr + add;
                 let row = &mut out.uu[iu][lu];
                 if p.mode == OutputMode::Full {
                     for (jp, &phi) in p.phi_deg.iter().enumerate() {
@@ -613,6 +619,53 @@ impl Solver {
                     }
                 }
             }
+        }
+    }
+
+    /// Source amplitudes of layer `lc` for the current user direction (`na` amplitudes per layer).
+    fn layer_source(&self, lc: usize, na: usize, umu0: f64) -> LayerSource<'_> {
+        let nn = self.nn;
+        let lm = &self.modes[lc];
+        let ab = na * lc;
+        LayerSource {
+            k: &lm.k,
+            top: &self.amp[ab..ab + nn],
+            bot: &self.amp[ab + nn..ab + 2 * nn],
+            beam: self.amp[ab + 2 * nn],
+            mu0: umu0,
+            conservative: lm.conservative.then(|| self.amp[ab + 2 * nn + 1]),
+        }
+    }
+
+    /// Exponentials of the integration segments of the current mode, shared by every user direction.
+    fn segment_exponentials(&mut self, p: &Problem, umu0: f64) {
+        let nn = self.nn;
+        let nl = p.layers.len();
+        let sx = &mut self.seg_exp;
+        sx.lay_k.clear();
+        sx.lay_b0.clear();
+        sx.lay_bd.clear();
+        for lc in 0..nl {
+            let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
+            sx.lay_k
+                .extend(self.modes[lc].k.iter().map(|k| (-k * (b - a)).exp()));
+            sx.lay_b0.push((-a / umu0).exp());
+            sx.lay_bd.push((-(b - a) / umu0).exp());
+        }
+        sx.lev_ka.clear();
+        sx.lev_kb.clear();
+        sx.lev_bt.clear();
+        sx.lev_bu.clear();
+        sx.lev_bd.clear();
+        for lu in 0..p.utau.len() {
+            let (lc, t) = (self.lev_layer[lu], self.lev_taup[lu]);
+            let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
+            let k = &self.modes[lc].k[..nn];
+            sx.lev_ka.extend(k.iter().map(|k| (-k * (t - a)).exp()));
+            sx.lev_kb.extend(k.iter().map(|k| (-k * (b - t)).exp()));
+            sx.lev_bt.push((-t / umu0).exp());
+            sx.lev_bu.push((-(b - t) / umu0).exp());
+            sx.lev_bd.push((-(t - a) / umu0).exp());
         }
     }
 
@@ -703,6 +756,20 @@ impl Solver {
         self.pl_mu = pl_mu;
         self.pl_mu0 = pl_mu0;
     }
+}
+
+/// Per layer: `e^{-k_j Δ}`, `e^{-a/μ0}`, `e^{-Δ/μ0}`; per output level `t` in `[a, b]`:
+/// `e^{-k_j (t-a)}`, `e^{-k_j (b-t)}`, `e^{-t/μ0}`, `e^{-(b-t)/μ0}`, `e^{-(t-a)/μ0}`.
+#[derive(Debug, Default)]
+struct SegmentExps {
+    lay_k: Vec<f64>,
+    lay_b0: Vec<f64>,
+    lay_bd: Vec<f64>,
+    lev_ka: Vec<f64>,
+    lev_kb: Vec<f64>,
+    lev_bt: Vec<f64>,
+    lev_bu: Vec<f64>,
+    lev_bd: Vec<f64>,
 }
 
 fn reset(v: &mut Vec<f64>, n: usize) {
