@@ -1,6 +1,7 @@
 //! Eigen-decomposition of a small dense real symmetric matrix: Householder reduction to tridiagonal
-//! form and the implicit-shift QL iteration (EISPACK `tred2`/`tql2`, as in JAMA), on flat row-major
-//! buffers that the caller keeps between calls, so the solver's hot path does not allocate.
+//! form (Golub & Van Loan, Algorithm 8.3.1, on the full matrix so that every inner loop runs along a
+//! row) and the implicit-shift QL iteration (EISPACK `tql2`, as in JAMA), on flat row-major buffers
+//! that the caller keeps between calls, so the solver's hot path does not allocate.
 //!
 //! For the `nstr/2 ≤ 32` matrices of the discrete-ordinate eigenproblem this costs about
 //! `(8/3 + 6) n³` flops, a third of the instructions of the general-purpose `nalgebra::SymmetricEigen`
@@ -16,6 +17,8 @@ pub struct SymEigen {
     pub vectors: Vec<f64>,
     v: Vec<f64>,
     e: Vec<f64>,
+    beta: Vec<f64>,
+    p: Vec<f64>,
 }
 
 /// The QL iteration did not converge (cannot happen for finite symmetric input).
@@ -30,8 +33,10 @@ impl SymEigen {
     /// are read).
     pub fn decompose(&mut self, a: &[f64], n: usize) -> Result<(), NoConvergence> {
         self.n = n;
+        // reversed order (P A P): the reduction then starts from the last row, as EISPACK's tred2,
+        // which keeps the small eigenvalues of the solver's graded matrices accurate
         self.v.clear();
-        self.v.extend_from_slice(&a[..n * n]);
+        self.v.extend(a[..n * n].iter().rev());
         self.values.clear();
         self.values.resize(n, 0.0);
         self.e.clear();
@@ -40,115 +45,104 @@ impl SymEigen {
             self.vectors.clear();
             return Ok(());
         }
-        self.tred2();
-        // transpose so that the rotations of tql2 touch contiguous rows
-        self.vectors.clear();
-        self.vectors.resize(n * n, 0.0);
-        for i in 0..n {
-            for j in 0..n {
-                self.vectors[j * n + i] = self.v[i * n + j];
-            }
+        self.tridiagonalise();
+        self.tql2()?;
+        for row in self.vectors.chunks_exact_mut(n) {
+            row.reverse();
         }
-        self.tql2()
+        Ok(())
     }
 
-    /// Householder tridiagonalisation; `v` becomes the accumulated transformation (columns),
-    /// `values` the diagonal and `e[1..]` the sub-diagonal.
-    fn tred2(&mut self) {
+    /// Householder reduction `A = Q T Qᵀ` on the full symmetric matrix in `v` (every inner loop runs
+    /// along a row): `values` the diagonal of `T`, `e[i] = T[i][i-1]`, `vectors = Qᵀ`.
+    fn tridiagonalise(&mut self) {
         let n = self.n;
-        let (v, d, e) = (&mut self.v, &mut self.values, &mut self.e);
-        for j in 0..n {
-            d[j] = v[(n - 1) * n + j];
-        }
-        for i in (1..n).rev() {
-            let mut scale = 0.0;
-            let mut h = 0.0;
-            for dk in &d[..i] {
-                scale += dk.abs();
+        let (a, d, e) = (&mut self.v, &mut self.values, &mut self.e);
+        self.beta.clear();
+        self.beta.resize(n, 0.0);
+        self.p.clear();
+        self.p.resize(n, 0.0);
+        let (beta, p) = (&mut self.beta, &mut self.p);
+        for k in 0..n.saturating_sub(2) {
+            let m = n - k - 1;
+            // x = A[k+1.., k] = A[k][k+1..] (symmetry); v overwrites it
+            let (head, a22) = a.split_at_mut((k + 1) * n);
+            let x = &mut head[k * n + k + 1..(k + 1) * n];
+            let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if norm == 0.0 {
+                e[k + 1] = 0.0;
+                beta[k] = 0.0;
+                continue;
             }
-            if scale == 0.0 {
-                e[i] = d[i - 1];
-                for j in 0..i {
-                    d[j] = v[(i - 1) * n + j];
-                    v[i * n + j] = 0.0;
-                    v[j * n + i] = 0.0;
-                }
-            } else {
-                for dk in &mut d[..i] {
-                    *dk /= scale;
-                    h += *dk * *dk;
-                }
-                let mut f = d[i - 1];
-                let mut g = h.sqrt();
-                if f > 0.0 {
-                    g = -g;
-                }
-                e[i] = scale * g;
-                h -= f * g;
-                d[i - 1] = f - g;
-                for ej in &mut e[..i] {
-                    *ej = 0.0;
-                }
-                for j in 0..i {
-                    f = d[j];
-                    v[j * n + i] = f;
-                    g = e[j] + v[j * n + j] * f;
-                    for k in j + 1..i {
-                        g += v[k * n + j] * d[k];
-                        e[k] += v[k * n + j] * f;
-                    }
-                    e[j] = g;
-                }
-                f = 0.0;
-                for j in 0..i {
-                    e[j] /= h;
-                    f += e[j] * d[j];
-                }
-                let hh = f / (h + h);
-                for j in 0..i {
-                    e[j] -= hh * d[j];
-                }
-                for j in 0..i {
-                    f = d[j];
-                    g = e[j];
-                    for k in j..i {
-                        v[k * n + j] -= f * e[k] + g * d[k];
-                    }
-                    d[j] = v[(i - 1) * n + j];
-                    v[i * n + j] = 0.0;
+            let alpha = if x[0] > 0.0 { -norm } else { norm };
+            e[k + 1] = alpha;
+            x[0] -= alpha;
+            let vv: f64 = x.iter().map(|v| v * v).sum();
+            let b = 2.0 / vv;
+            beta[k] = b;
+            let v = &*x;
+            // p = β A22 v, w = p - (β pᵀv / 2) v, A22 -= v wᵀ + w vᵀ
+            let pm = &mut p[..m];
+            for i in 0..m {
+                let row = &a22[i * n + k + 1..i * n + n];
+                pm[i] = b * row.iter().zip(v).map(|(r, x)| r * x).sum::<f64>();
+            }
+            let kk = 0.5 * b * pm.iter().zip(v).map(|(p, x)| p * x).sum::<f64>();
+            for (pi, vi) in pm.iter_mut().zip(v) {
+                *pi -= kk * vi;
+            }
+            for i in 0..m {
+                let (vi, wi) = (v[i], pm[i]);
+                let row = &mut a22[i * n + k + 1..i * n + n];
+                for ((r, vj), wj) in row.iter_mut().zip(v).zip(pm.iter()) {
+                    *r -= vi * wj + wi * vj;
                 }
             }
-            d[i] = h;
         }
-        // accumulate the transformations
-        for i in 0..n - 1 {
-            v[(n - 1) * n + i] = v[i * n + i];
-            v[i * n + i] = 1.0;
-            let h = d[i + 1];
-            if h != 0.0 {
-                for k in 0..=i {
-                    d[k] = v[k * n + i + 1] / h;
-                }
-                for j in 0..=i {
-                    let mut g = 0.0;
-                    for k in 0..=i {
-                        g += v[k * n + i + 1] * v[k * n + j];
-                    }
-                    for k in 0..=i {
-                        v[k * n + j] -= g * d[k];
-                    }
-                }
-            }
-            for k in 0..=i {
-                v[k * n + i + 1] = 0.0;
-            }
+        for i in 0..n {
+            d[i] = a[i * n + i];
         }
-        for j in 0..n {
-            d[j] = v[(n - 1) * n + j];
-            v[(n - 1) * n + j] = 0.0;
+        if n >= 2 {
+            e[n - 1] = a[(n - 1) * n + n - 2];
         }
-        v[(n - 1) * n + n - 1] = 1.0;
         e[0] = 0.0;
+        // Q = H_0 H_1 ... H_{n-3}, accumulated backward into `vectors` (then transposed)
+        let q = &mut self.vectors;
+        q.clear();
+        q.resize(n * n, 0.0);
+        for i in 0..n {
+            q[i * n + i] = 1.0;
+        }
+        for k in (0..n.saturating_sub(2)).rev() {
+            let b = beta[k];
+            if b == 0.0 {
+                continue;
+            }
+            let m = n - k - 1;
+            let v = &a[k * n + k + 1..(k + 1) * n];
+            // s = vᵀ Q_sub (rows and columns k+1..), then Q_sub -= β v sᵀ
+            let s = &mut p[..m];
+            s.fill(0.0);
+            for i in 0..m {
+                let row = &q[(k + 1 + i) * n + k + 1..(k + 2 + i) * n];
+                for (sj, r) in s.iter_mut().zip(row) {
+                    *sj += v[i] * r;
+                }
+            }
+            for i in 0..m {
+                let f = b * v[i];
+                let row = &mut q[(k + 1 + i) * n + k + 1..(k + 2 + i) * n];
+                for (r, sj) in row.iter_mut().zip(s.iter()) {
+                    *r -= f * sj;
+                }
+            }
+        }
+        // transpose in place: rows of `vectors` are the columns of Q
+        for i in 0..n {
+            for j in i + 1..n {
+                q.swap(i * n + j, j * n + i);
+            }
+        }
     }
 
     /// Implicit QL on the tridiagonal matrix; rotations applied to the rows of `vectors`.
