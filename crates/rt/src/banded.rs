@@ -1,6 +1,9 @@
 //! Banded LU factorisation with partial pivoting (the LINPACK `gbfa`/`gbsl` scheme used by DISORT
 //! for its boundary-condition system), so a problem with `L` layers costs `O(L nstr³)` rather than
-//! `O(L³ nstr³)`.
+//! `O(L³ nstr³)`. The solver itself now eliminates the boundary-condition system block by block
+//! ([`bvp`](crate::bvp)) and uses only the dense path here ([`BandMatrix::reset_dense`],
+//! [`BandMatrix::solve_many`]) for its `nn` and `2nn` blocks; the band path stays as the general
+//! reference it was tested against.
 //!
 //! Storage is by column: element `(i, j)` of the matrix lives at `abd[j * lda + (ml + mu + i - j)]`,
 //! `lda = 2 ml + mu + 1`; the top `ml` rows of each column hold the fill-in from row interchanges.
