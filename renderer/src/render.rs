@@ -8,7 +8,7 @@ use crate::adjacency::Adjacency;
 use crate::background::Background;
 use crate::camera::{Camera, PixelFilter, Projection, gaussian_pair};
 use crate::integrator::{PathSettings, PrimaryAux, RayCounts, Scratch, SkySampling};
-use crate::sampling::mix_seed;
+use crate::sampling::{PixelSampler, mix_seed};
 use crate::scene::Scene;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -47,6 +47,9 @@ pub struct RenderSettings {
     pub projection: Projection,
     #[serde(default)]
     pub filter: PixelFilter,
+    /// Layout of the samples within a pixel (stratified or Poisson-disc).
+    #[serde(default)]
+    pub sampler: PixelSampler,
     /// Gaussian PSF σ in pixels (0 = none).
     #[serde(default)]
     pub psf_sigma_px: f64,
@@ -89,6 +92,7 @@ impl RenderSettings {
             seed: 0,
             projection: Projection::Frame,
             filter: PixelFilter::Box,
+            sampler: PixelSampler::Stratified,
             psf_sigma_px: 0.0,
             adjacency: Adjacency::None,
             sky_sampling: SkySampling::Importance,
@@ -277,6 +281,8 @@ struct PixelContext {
     surface: Vec<f64>,
     bg: Vec<f64>,
     scratch: Scratch,
+    positions: Vec<(f64, f64)>,
+    perm: Vec<usize>,
 }
 
 impl PixelContext {
@@ -286,6 +292,8 @@ impl PixelContext {
             surface: vec![0.0; nb],
             bg: vec![0.0; nb],
             scratch: Scratch::new(nb),
+            positions: Vec::new(),
+            perm: Vec::new(),
         }
     }
 
@@ -307,21 +315,19 @@ impl PixelContext {
         let index = (row * settings.width + col) as u64;
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix_seed(settings.seed, index));
         let n = settings.spp as usize;
-        // Latin-hypercube strata: x stratum k, y stratum perm[k].
-        let mut perm: Vec<usize> = (0..n).collect();
-        for i in (1..n).rev() {
-            let j = rng.random_range(0..=i);
-            perm.swap(i, j);
-        }
+        crate::sampling::pixel_samples(
+            settings.sampler,
+            n,
+            &mut rng,
+            &mut self.positions,
+            &mut self.perm,
+        );
         self.surface.fill(0.0);
         let mut aux_sum = [0.0f64; 5];
         let (mut dop_num, mut dop_den) = (0.0f64, 0.0f64);
         let mut hits = 0usize;
-        for (k, &pk) in perm.iter().enumerate() {
-            let u = (
-                (k as f64 + rng.random::<f64>()) / n as f64,
-                (pk as f64 + rng.random::<f64>()) / n as f64,
-            );
+        for k in 0..n {
+            let u = self.positions[k];
             let (mut dx, mut dy) = settings.filter.offset(u);
             if settings.psf_sigma_px > 0.0 {
                 let (px, py) = gaussian_pair(rng.random(), rng.random(), settings.psf_sigma_px);

@@ -103,6 +103,74 @@ impl Distribution1D {
     }
 }
 
+/// How the sample positions of a pixel are laid out in the unit square (paper section 4.2: stratified or
+/// Poisson-disc samples per pixel).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PixelSampler {
+    /// Latin-hypercube strata: x stratum k, y stratum π(k) for a random permutation π.
+    #[default]
+    Stratified,
+    /// Poisson-disc positions by Mitchell's best-candidate algorithm on the torus (each new point the
+    /// farthest of 8·i+1 uniform candidates from the points so far), so no two points crowd together.
+    PoissonDisc,
+}
+
+/// Fill `out` with `n` sample positions in [0,1)² (reusing its allocation; `perm` is scratch).
+pub fn pixel_samples<R: rand::Rng>(
+    sampler: PixelSampler,
+    n: usize,
+    rng: &mut R,
+    out: &mut Vec<(f64, f64)>,
+    perm: &mut Vec<usize>,
+) {
+    use rand::RngExt;
+    out.clear();
+    match sampler {
+        PixelSampler::Stratified => {
+            perm.clear();
+            perm.extend(0..n);
+            for i in (1..n).rev() {
+                let j = rng.random_range(0..=i);
+                perm.swap(i, j);
+            }
+            let inv = 1.0 / n as f64;
+            for (k, &pk) in perm.iter().enumerate() {
+                out.push((
+                    (k as f64 + rng.random::<f64>()) * inv,
+                    (pk as f64 + rng.random::<f64>()) * inv,
+                ));
+            }
+        }
+        PixelSampler::PoissonDisc => {
+            let torus = |a: f64, b: f64| {
+                let d = (a - b).abs();
+                d.min(1.0 - d)
+            };
+            for i in 0..n {
+                let mut best = (rng.random::<f64>(), rng.random::<f64>());
+                let mut best_d = f64::NEG_INFINITY;
+                for k in 0..(8 * i + 1) {
+                    let c = if k == 0 {
+                        best
+                    } else {
+                        (rng.random::<f64>(), rng.random::<f64>())
+                    };
+                    let d = out
+                        .iter()
+                        .map(|p| torus(p.0, c.0).powi(2) + torus(p.1, c.1).powi(2))
+                        .fold(f64::INFINITY, f64::min);
+                    if d > best_d {
+                        best_d = d;
+                        best = c;
+                    }
+                }
+                out.push(best);
+            }
+        }
+    }
+}
+
 /// SplitMix64 finaliser, used to derive independent per-pixel seeds from (seed, pixel).
 pub fn mix_seed(seed: u64, index: u64) -> u64 {
     let mut z = seed
@@ -135,6 +203,57 @@ mod tests {
             let v = DVec3::new(0.2, 0.3, 0.9);
             assert!((f.to_local(f.to_world(v)) - v).length() < 1e-12);
         }
+    }
+
+    /// Smallest toroidal distance between any two of the points.
+    fn min_distance(p: &[(f64, f64)]) -> f64 {
+        let t = |a: f64, b: f64| {
+            let d = (a - b).abs();
+            d.min(1.0 - d)
+        };
+        let mut m = f64::INFINITY;
+        for i in 0..p.len() {
+            for j in 0..i {
+                m = m.min((t(p[i].0, p[j].0).powi(2) + t(p[i].1, p[j].1).powi(2)).sqrt());
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn poisson_disc_points_keep_their_distance_and_fill_the_pixel() {
+        use rand::SeedableRng;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+        let (mut out, mut perm) = (Vec::new(), Vec::new());
+        let n = 16;
+        let (mut pd, mut st, mut mean) = (0.0, 0.0, (0.0, 0.0));
+        let trials = 200;
+        for _ in 0..trials {
+            pixel_samples(PixelSampler::PoissonDisc, n, &mut rng, &mut out, &mut perm);
+            assert_eq!(out.len(), n);
+            assert!(
+                out.iter()
+                    .all(|p| (0.0..1.0).contains(&p.0) && (0.0..1.0).contains(&p.1))
+            );
+            pd += min_distance(&out) / trials as f64;
+            for p in &out {
+                mean.0 += p.0 / (n * trials) as f64;
+                mean.1 += p.1 / (n * trials) as f64;
+            }
+            pixel_samples(PixelSampler::Stratified, n, &mut rng, &mut out, &mut perm);
+            st += min_distance(&out) / trials as f64;
+        }
+        // Best-candidate sets reach ≈ 0.7–0.8 of the densest packing distance (≈ 1.07/√n for hexagonal).
+        assert!(
+            pd > 0.6 / (n as f64).sqrt(),
+            "Poisson-disc min distance {pd}"
+        );
+        assert!(pd > 1.5 * st, "Poisson-disc {pd} vs stratified {st}");
+        // Unbiased over the pixel: the mean position is the centre.
+        assert!(
+            (mean.0 - 0.5).abs() < 0.01 && (mean.1 - 0.5).abs() < 0.01,
+            "{mean:?}"
+        );
     }
 
     #[test]

@@ -5,6 +5,7 @@ use chimes::band_atmosphere::BandAtmosphere;
 use chimes::bands::BandSet;
 use chimes::correct::cube::correct_cube;
 use chimes::correct::panels::{markdown, read_panels};
+use chimes::correct::terrain::TerrainIllumination;
 use chimes::correct::water_vapour::WaterVapourLut;
 use chimes::correct::{BackgroundModel, CorrectionOptions};
 use chimes::io::atomic::write_atomic;
@@ -49,6 +50,13 @@ pub struct Args {
     /// Terrain height per pixel for `tiaem` (ENVI, one band, m); default: the config's ground altitude.
     #[arg(long)]
     pub dem: Option<PathBuf>,
+    /// With --dem: ignore the terrain illumination terms (cast shadow, incidence, sky view) and invert
+    /// for flat ground (the DEM then only sets the TIAEM ranges).
+    #[arg(long)]
+    pub no_terrain_illumination: bool,
+    /// Footprint points per pixel for the terrain illumination terms.
+    #[arg(long, default_value_t = 16)]
+    pub illumination_samples: u32,
     /// Retrieve per-pixel water vapour from the 940 nm band.
     #[arg(long)]
     pub water_vapour: bool,
@@ -121,6 +129,58 @@ pub fn apply_fit(cfg: &mut AtmosphereConfig, fit_json: &std::path::Path) -> Resu
     Ok(())
 }
 
+/// Terrain illumination terms of a DEM on the cube's pixel grid (nadir, the DEM samples being the
+/// pixels) for the sun of `cfg`, with the bands' direct fraction ⟨E_dir⟩/⟨Eg(0)⟩.
+fn terrain_illumination(
+    cfg: &AtmosphereConfig,
+    bands: &BandSet,
+    heights_m: &[f64],
+    (rows, cols, _): (usize, usize, usize),
+    gsd_m: f64,
+    samples: u32,
+) -> Result<TerrainIllumination> {
+    let model = chimes::atmosphere::AtmosphereModel::new(cfg)?;
+    let spec = model.compute(cfg)?;
+    // The same dome `chimes render` samples, for the anisotropic sky's share on slopes.
+    let dome = chimes::scene::sky::band_sky_dome(
+        &model,
+        cfg,
+        bands,
+        &chimes::scene::config::SkyConfig::default(),
+    )?;
+    let m = bands.matrix(&spec.wavelength_nm)?;
+    let e_dir = m.apply_vec(&spec.e_dir_ground_w_m2_um)?;
+    let e_dif = m.apply_vec(&spec.e_dif_ground_w_m2_um)?;
+    let direct_fraction = e_dir
+        .iter()
+        .zip(&e_dif)
+        .map(|(a, d)| if a + d > 0.0 { a / (a + d) } else { 0.0 })
+        .collect();
+    let (sza, saa) = cfg.solar_angles_deg()?;
+    let dem = chimes_renderer::HeightField {
+        nx: cols,
+        ny: rows,
+        gsd_m,
+        heights_m: heights_m.to_vec(),
+    };
+    let t = chimes_renderer::illumination::terrain_illumination(
+        &dem,
+        sza,
+        saa,
+        Some(&dome),
+        samples,
+        0,
+    )
+    .map_err(|e| anyhow::anyhow!("terrain illumination: {e}"))?;
+    Ok(TerrainIllumination {
+        direct_factor: t.direct_factor,
+        sky_view: t.sky_view,
+        sky_factor: t.sky_factor,
+        mu_sun: sza.to_radians().cos(),
+        direct_fraction,
+    })
+}
+
 /// Run `chimes correct`.
 pub fn run(args: Args) -> Result<()> {
     let cube = EnviCube::open(&args.radiance)?;
@@ -140,6 +200,35 @@ pub fn run(args: Args) -> Result<()> {
         )?)
     };
     let atm = band_atm(&cfg)?;
+    let dem_heights = match &args.dem {
+        Some(p) => {
+            let (rows, cols, _) = cube.shape();
+            let d = EnviCube::open(p)?;
+            if (d.rows(), d.cols()) != (rows, cols) {
+                bail!(
+                    "{}: DEM is {} × {}, the radiance cube {rows} × {cols}",
+                    p.display(),
+                    d.rows(),
+                    d.cols()
+                );
+            }
+            Some(d.band_image(0)?)
+        }
+        None => None,
+    };
+    let illumination = match &dem_heights {
+        Some(h) if !args.no_terrain_illumination => Some(terrain_illumination(
+            &cfg,
+            &bands,
+            h,
+            cube.shape(),
+            args.gsd_m.context(
+                "--dem needs --gsd-m for the terrain illumination (or give --no-terrain-illumination)",
+            )?,
+            args.illumination_samples,
+        )?),
+        _ => None,
+    };
     let water = if args.water_vapour {
         let nodes = [0.1, 0.4, 0.8, 1.3, 2.0, 3.0, 4.5, 6.0];
         let mut atms = Vec::new();
@@ -160,19 +249,8 @@ pub fn run(args: Args) -> Result<()> {
             let gsd_m = args
                 .gsd_m
                 .context("--adjacency tiaem needs --gsd-m (ground sampling distance, m)")?;
-            let terrain_height_m = match &args.dem {
-                Some(p) => {
-                    let d = EnviCube::open(p)?;
-                    if (d.rows(), d.cols()) != (rows, cols) {
-                        bail!(
-                            "{}: DEM is {} × {}, the radiance cube {rows} × {cols}",
-                            p.display(),
-                            d.rows(),
-                            d.cols()
-                        );
-                    }
-                    d.band_image(0)?
-                }
+            let terrain_height_m = match dem_heights.clone() {
+                Some(h) => h,
                 None => vec![cfg.get_param("geometry.ground_altitude_km")? * 1000.0; rows * cols],
             };
             BackgroundModel::Tiaem {
@@ -188,6 +266,7 @@ pub fn run(args: Args) -> Result<()> {
         iterations: args.iterations,
         min_two_way_transmittance: args.min_transmittance,
         clip: args.clip,
+        illumination,
         ..Default::default()
     };
     let panels = match &args.panels {
@@ -195,14 +274,19 @@ pub fn run(args: Args) -> Result<()> {
         None => Vec::new(),
     };
     let provenance = format!(
-        "radiance {}; atmosphere {}{}; adjacency {:?}",
+        "radiance {}; atmosphere {}{}; adjacency {:?}; terrain illumination {}",
         args.radiance.display(),
         args.atmosphere.display(),
         args.fit
             .as_ref()
             .map(|f| format!(" + fit {}", f.display()))
             .unwrap_or_default(),
-        args.adjacency
+        args.adjacency,
+        if opts.illumination.is_some() {
+            "from the DEM"
+        } else {
+            "flat"
+        }
     );
     let bar = chimes::progress::bar(cube.bands() as u64, "bands", args.quiet);
     let res = correct_cube(

@@ -8,11 +8,13 @@
 //! with the background recomputed from the last estimate. Bands where the atmosphere transmits almost
 //! nothing are flagged in the ENVI bad-band list instead of being filled with noise. An optional
 //! per-pixel water-vapour column from the 940 nm band (continuum-interpolated band ratio) selects, per
-//! pixel, between atmospheres computed at several water columns.
+//! pixel, between atmospheres computed at several water columns. With a DEM, the irradiance of each pixel
+//! takes the terrain terms of [`terrain`] (cast shadow, local incidence angle, sky-view factor).
 pub mod background;
 pub mod bad_bands;
 pub mod cube;
 pub mod panels;
+pub mod terrain;
 pub mod water_vapour;
 
 use crate::band_atmosphere::BandAtmosphere;
@@ -33,6 +35,9 @@ pub struct CorrectionOptions {
     pub clip: Option<(f64, f64)>,
     /// Range outside which a reflectance counts as implausible in the report.
     pub plausible: (f64, f64),
+    /// Terrain illumination (cast shadow, local incidence, sky-view factor) from a DEM; `None` inverts
+    /// eq. 11/13 for flat ground.
+    pub illumination: Option<terrain::TerrainIllumination>,
 }
 
 impl Default for CorrectionOptions {
@@ -43,6 +48,7 @@ impl Default for CorrectionOptions {
             min_two_way_transmittance: 0.05,
             clip: None,
             plausible: (0.0, 1.5),
+            illumination: None,
         }
     }
 }
@@ -95,7 +101,32 @@ pub fn correct_band(
             }
         })
         .collect();
-    if !matches!(opts.background, BackgroundModel::None) {
+    if let Some(ill) = &opts.illumination {
+        ill.validate(n, atm.len())?;
+        // Fixed point over the scene mean ρ̄ (back-scatter), the background ρb and ρt (see `terrain`).
+        let adjacency = !matches!(opts.background, BackgroundModel::None);
+        for _ in 0..opts.iterations.max(2) + 1 {
+            let (sum, k) = rho
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold((0.0, 0usize), |(s, k), v| (s + v, k + 1));
+            let mean = if k > 0 { sum / k as f64 } else { 0.0 };
+            let bg = if adjacency {
+                Some(opts.background.background(&rho, rows, cols)?)
+            } else {
+                None
+            };
+            for p in 0..n {
+                if ignored[p] {
+                    continue;
+                }
+                let t = terms(p);
+                let rb = bg.as_ref().map(|b| b[p]);
+                let kf = ill.factor(band, p, t.s, mean, mean);
+                rho[p] = terrain::invert(&t, radiance[p], kf, rb);
+            }
+        }
+    } else if !matches!(opts.background, BackgroundModel::None) {
         for _ in 0..opts.iterations {
             let bg = opts.background.background(&rho, rows, cols)?;
             for p in 0..n {

@@ -1,7 +1,7 @@
 //! The scene TOML read by `chimes render` (every relative path is relative to the scene file):
 //! ```toml
 //! [terrain]
-//! dem = "dem.csv"            # .csv grid / long table (row, col, value) or .npy; omit for flat ground
+//! dem = "dem.csv"            # .csv grid / long table (row, col, value), .npy or ENVI .hdr; omit for flat
 //! gsd_m = 0.7                # DEM ground sampling distance
 //! flat = false               # render the DEM footprint as a flat plane (the DEM still sets TIAEM ranges)
 //! size = [512, 512]          # footprint in samples when there is no DEM
@@ -22,7 +22,9 @@
 //! [materials]
 //! library = "library.csv"    # wavelength_nm + one reflectance column per spectrum
 //! map = "classes.csv"        # class id per texel (same grid as the DEM unless map_gsd_m is given)
-//! # reflectance_cube = "refl.npy"  # not yet: ENVI reflectance cube texture
+//! # reflectance_cube = "refl.hdr"  # or an ENVI reflectance cube as texture (grid: map_gsd_m or the DEM's)
+//! # reflectance_scale = 1.0        # cube value × scale = reflectance
+//! # reflectance_brdf = { model = "lambertian" }
 //! [[materials.class]]
 //! id = 0
 //! spectrum = "grass"         # library column
@@ -51,7 +53,7 @@
 //! aux = true                 # sky-view factor, shadow, height, incidence, TIAEM background layers
 //! rgb_nm = [640.0, 550.0, 460.0]
 //! ```
-use chimes_renderer::{Adjacency, Brdf, PixelFilter, Projection};
+use chimes_renderer::{Adjacency, Brdf, PixelFilter, PixelSampler, Projection, SkySampling};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -162,9 +164,18 @@ fn default_g() -> f64 {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialsConfig {
-    pub library: PathBuf,
+    /// Spectrum library (needed for classes; optional with a reflectance cube and no classes).
+    pub library: Option<PathBuf>,
     pub map: Option<PathBuf>,
     pub map_gsd_m: Option<f64>,
+    /// ENVI reflectance cube used as the terrain texture instead of a material map.
+    pub reflectance_cube: Option<PathBuf>,
+    /// Multiplier turning the cube's values into reflectance 0..1 (e.g. 1e-4 for scaled integers).
+    #[serde(default = "one")]
+    pub reflectance_scale: f64,
+    /// BRDF of every texel of the reflectance cube.
+    #[serde(default)]
+    pub reflectance_brdf: Brdf,
     #[serde(default)]
     pub class: Vec<ClassConfig>,
 }
@@ -207,6 +218,10 @@ pub struct RenderConfig {
     pub seed: Option<u64>,
     pub projection: Option<Projection>,
     pub filter: Option<PixelFilter>,
+    /// `stratified` (default) or `poisson_disc` samples per pixel.
+    pub sampler: Option<PixelSampler>,
+    /// `importance` (default: dome importance sampling + MIS) or `brdf`.
+    pub sky_sampling: Option<SkySampling>,
     pub psf_sigma_px: Option<f64>,
     pub adjacency: Option<Adjacency>,
     pub tile: Option<usize>,

@@ -1,6 +1,6 @@
 //! Raster grids from files (DEMs and material maps): CSV — either a plain grid of numbers (one image row
-//! per line) or a long table with `row`, `col` and a value column — and NumPy `.npy` 2-D arrays. Row 0 is
-//! the northern edge.
+//! per line) or a long table with `row`, `col` and a value column — NumPy `.npy` 2-D arrays and ENVI
+//! rasters (band 0). Row 0 is the northern edge.
 use crate::error::{ChimesError, Result};
 use std::path::Path;
 
@@ -22,14 +22,30 @@ pub fn read_grid(path: &Path) -> Result<Grid> {
     match ext.as_str() {
         "npy" => read_npy(path),
         "csv" | "txt" | "asc" => read_csv_grid(path),
+        "hdr" | "img" | "dat" | "bsq" | "bil" | "bip" => read_envi_grid(path),
         _ => Err(ChimesError::invalid(
             "grid",
             format!(
-                "{}: unsupported raster format (expected .csv, .txt or .npy)",
+                "{}: unsupported raster format (expected .csv, .txt, .npy or ENVI .hdr)",
                 path.display()
             ),
         )),
     }
+}
+
+/// Band 0 of an ENVI raster; the header's `data ignore value` cells become NaN (filled like CSV gaps).
+fn read_envi_grid(path: &Path) -> Result<Grid> {
+    let cube = crate::io::envi::EnviCube::open(path)?;
+    let values = cube
+        .band_image(0)?
+        .into_iter()
+        .map(|v| if cube.is_ignored(v) { f64::NAN } else { v })
+        .collect();
+    Ok(Grid {
+        nx: cube.cols(),
+        ny: cube.rows(),
+        values,
+    })
 }
 
 fn read_npy(path: &Path) -> Result<Grid> {

@@ -2,7 +2,7 @@
 use super::atmosphere::{RenderAtmosphere, read_atmosphere_table, render_atmosphere, slab};
 use super::config::SceneConfig;
 use super::grid::read_grid;
-use super::materials::library_materials;
+use super::materials::{library_materials, reflectance_cube_texture};
 use super::meshes::read_mesh;
 use crate::atmosphere::{AtmosphereConfig, AtmosphereModel, AtmosphereSpectrum};
 use crate::bands::BandSet;
@@ -145,9 +145,40 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
         .map_err(|e| ChimesError::invalid("terrain", e.to_string()))?;
     // Materials and texture.
     let m = &config.materials;
-    let materials = library_materials(m, &resolve(base, &m.library), &bands)?;
-    let texture = match &m.map {
-        Some(p) => {
+    let materials = match &m.library {
+        Some(lib) => library_materials(m, &resolve(base, lib), &bands)?,
+        None if m.class.is_empty() && m.reflectance_cube.is_some() => Vec::new(),
+        None => {
+            return Err(ChimesError::invalid(
+                "materials.library",
+                "needed for the classes (only a reflectance cube without classes can do without)",
+            ));
+        }
+    };
+    if m.map.is_some() && m.reflectance_cube.is_some() {
+        return Err(ChimesError::invalid(
+            "materials",
+            "give a material map or a reflectance cube, not both",
+        ));
+    }
+    let texture = match (&m.map, &m.reflectance_cube) {
+        (None, Some(p)) => {
+            let (nx, ny, values) =
+                reflectance_cube_texture(&resolve(base, p), &bands, m.reflectance_scale)?;
+            m.reflectance_brdf
+                .validate()
+                .map_err(|e| ChimesError::invalid("materials.reflectance_brdf", e))?;
+            Texture {
+                nx,
+                ny,
+                gsd_m: m.map_gsd_m.unwrap_or(t.gsd_m),
+                data: TexelData::Reflectance {
+                    values,
+                    brdf: m.reflectance_brdf,
+                },
+            }
+        }
+        (Some(p), _) => {
             let path = resolve(base, p);
             let g = read_grid(&path)?;
             let ids: Vec<u32> = g
@@ -180,7 +211,7 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
                 data: TexelData::MaterialMap(ids),
             }
         }
-        None => Texture {
+        (None, None) => Texture {
             nx: dem.nx,
             ny: dem.ny,
             gsd_m: dem.gsd_m,
@@ -230,6 +261,12 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
     }
     if let Some(v) = r.filter {
         settings.filter = v;
+    }
+    if let Some(v) = r.sampler {
+        settings.sampler = v;
+    }
+    if let Some(v) = r.sky_sampling {
+        settings.sky_sampling = v;
     }
     if let Some(v) = r.psf_sigma_px {
         settings.psf_sigma_px = v;
