@@ -179,6 +179,11 @@ impl AtmosphereSpectrum {
     }
 }
 
+/// Name of the eq. 11 radiance column of a Lambertian ground of reflectance `rho` (CSV and Python).
+pub fn lambertian_column(rho: f64) -> String {
+    format!("radiance_rho_{rho}_w_m2_sr_um")
+}
+
 impl AtmosphereSpectrum {
     /// CSV text: every [`COLUMNS`] key, then `radiance_rho_<v>_w_m2_sr_um` (eq. 11) for each Lambertian
     /// reflectance v.
@@ -189,11 +194,7 @@ impl AtmosphereSpectrum {
         let names: Vec<String> = cols
             .iter()
             .map(|(n, _)| n.to_string())
-            .chain(
-                lambertian
-                    .iter()
-                    .map(|v| format!("radiance_rho_{v}_w_m2_sr_um")),
-            )
+            .chain(lambertian.iter().map(|&v| lambertian_column(v)))
             .collect();
         s.push_str(&names.join(","));
         s.push('\n');
