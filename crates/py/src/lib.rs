@@ -14,7 +14,7 @@ use chimes::atmosphere::{AtmosphereConfig, compute};
 use chimes::fit::identifiability::analyse;
 use chimes::fit::{FitProblem, Scenario, ScenarioOptions, SolverConfig, run_fit};
 use chimes::mcmc::{JointPrior, McmcSections, log_posterior};
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -58,6 +58,25 @@ pub struct PyScenario {
 impl PyScenario {
     fn problem(&self) -> &FitProblem {
         &self.scenario.problem
+    }
+
+    /// [`log_posterior`] (ln prior + ln L, as `chimes mcmc`), the model failure as an error.
+    fn log_posterior_of(&self, x: &[f64]) -> PyResult<f64> {
+        let failure = Mutex::new(None);
+        let post = log_posterior(&self.prior, |p: &[f64]| {
+            self.problem().log_likelihood(p).unwrap_or_else(|e| {
+                if let Ok(mut f) = failure.lock() {
+                    *f = Some(e.to_string());
+                }
+                f64::NAN
+            })
+        });
+        let v = post(x);
+        drop(post);
+        match failure.into_inner().ok().flatten() {
+            Some(e) => Err(err(e)),
+            None => Ok(v),
+        }
     }
 
     /// Panel name → numpy array, one value per band, from per-panel vectors.
@@ -256,23 +275,29 @@ impl PyScenario {
     /// (the model is then not evaluated). A model failure inside the support raises ChimesError.
     fn log_posterior(&self, py: Python<'_>, x: &Bound<'_, PyAny>) -> PyResult<f64> {
         let x = params(x)?;
-        py.detach(|| {
-            let failure = Mutex::new(None);
-            let post = log_posterior(&self.prior, |p: &[f64]| {
-                self.problem().log_likelihood(p).unwrap_or_else(|e| {
-                    if let Ok(mut f) = failure.lock() {
-                        *f = Some(e.to_string());
-                    }
-                    f64::NAN
-                })
-            });
-            let v = post(&x);
-            drop(post);
-            match failure.into_inner().ok().flatten() {
-                Some(e) => Err(err(e)),
-                None => Ok(v),
-            }
-        })
+        py.detach(|| self.log_posterior_of(&x))
+    }
+    /// `log_posterior` of each row of a 2-D array (n, dim) → 1-D array (n); for `emcee`'s `vectorize=True`.
+    fn log_posterior_batch<'py>(
+        &self,
+        py: Python<'py>,
+        xs: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let xs = xs.as_array();
+        if xs.ncols() != self.problem().dim() {
+            return Err(err(format!(
+                "{} columns for {} free parameters",
+                xs.ncols(),
+                self.problem().dim()
+            )));
+        }
+        let rows: Vec<Vec<f64>> = xs.rows().into_iter().map(|r| r.to_vec()).collect();
+        let v = py.detach(|| {
+            rows.iter()
+                .map(|x| self.log_posterior_of(x))
+                .collect::<PyResult<Vec<f64>>>()
+        })?;
+        Ok(PyArray1::from_vec(py, v))
     }
     /// Run the scenario's fit (`chimes fit` without the output files). `method` and any `[fit]` key given
     /// as a keyword (max_iters, tolerance, multistart, seed, particles, swarm_iters, …) override the
