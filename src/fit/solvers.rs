@@ -131,7 +131,7 @@ pub struct SolverConfig {
     /// Iteration limit of local solvers.
     #[serde(default = "default_max_iters")]
     pub max_iters: u64,
-    /// Convergence tolerance (NM: std of simplex costs; L-BFGS: cost change; LM: relative χ² change).
+    /// Convergence tolerance (NM: std of simplex costs relative to the objective; L-BFGS: cost change; LM: relative χ² change).
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
     /// Number of local starts (the scenario start + seeded uniform points in the box).
@@ -412,10 +412,13 @@ fn nelder_mead(ev: &Evaluator, x0: &[f64], cfg: &SolverConfig) -> Result<(bool, 
     let mut x = x0.to_vec();
     let mut best = f64::INFINITY;
     let mut out = (false, String::new());
+    // The tolerance is relative to the objective's size: an absolute one stops on the flat floor of a
+    // degenerate valley (Cw·R of eq. 25) long before the minimum (nlopt cross-check, notebooks/test_nlopt.py).
+    let mut f_scale = ev.problem.objective(&x).map_or(1.0, f64::abs);
     // Restart from the best vertex with a smaller simplex until a restart no longer improves.
     for (k, scale) in [0.15, 0.03, 0.006].into_iter().enumerate() {
         let nm = NelderMead::new(irregular_simplex(&x, &bounds, scale))
-            .with_sd_tolerance(cfg.tolerance)
+            .with_sd_tolerance(cfg.tolerance * f_scale.max(1e-30))
             .map_err(from_argmin)?;
         let res = Executor::new(BoxedCost(ev), nm)
             .configure(|s| s.max_iters(cfg.max_iters))
@@ -432,6 +435,7 @@ fn nelder_mead(ev: &Evaluator, x0: &[f64], cfg: &SolverConfig) -> Result<(bool, 
         out.1 = format!("{} (after {} restart(s))", out.1, k);
         let improved = best - c;
         best = best.min(c);
+        f_scale = best.abs();
         if k > 0 && improved <= cfg.tolerance.max(1e-14) * best.abs().max(1e-30) {
             break;
         }
