@@ -36,6 +36,7 @@ fn run(
         problem_id: "test".into(),
         centre: vec![0.0, 0.0],
         reference: Some(vec![0.3, 0.5]),
+        covariance: None,
     };
     run_to_dir(log_posterior(&pr, loglik), &pr, &cfg, &opts, |_| {})
 }
@@ -80,4 +81,37 @@ fn resume_refuses_a_different_run_or_a_missing_checkpoint() {
     run(dir.path(), 50, false, 9).unwrap();
     let err = run(dir.path(), 80, true, 10).unwrap_err().to_string();
     assert!(err.contains("different"), "{err}");
+}
+
+#[test]
+fn covariance_ball_has_the_given_covariance() {
+    // 4000 draws from N(c, Σ) with a strong correlation: the sample covariance matches Σ within its MC
+    // error (sd of a covariance estimate ≈ √((σᵢ²σⱼ² + Σᵢⱼ²)/n) ≈ 2 % here); and a singular Σ puts every
+    // walker on the line it allows.
+    let c = [1.0, -2.0];
+    let cov = vec![vec![0.04, 0.018], vec![0.018, 0.01]];
+    let w = chimes::mcmc::ensemble::ball_from_covariance(&c, &cov, 4000, 5, |_| true).unwrap();
+    let n = w.len() as f64;
+    let m: Vec<f64> = (0..2)
+        .map(|i| w.iter().map(|p| p[i]).sum::<f64>() / n)
+        .collect();
+    for i in 0..2 {
+        assert!(
+            (m[i] - c[i]).abs() < 4.0 * (cov[i][i] / n).sqrt(),
+            "mean {i}"
+        );
+        for j in 0..2 {
+            let s = w.iter().map(|p| (p[i] - m[i]) * (p[j] - m[j])).sum::<f64>() / (n - 1.0);
+            let se = ((cov[i][i] * cov[j][j] + cov[i][j] * cov[i][j]) / n).sqrt();
+            assert!((s - cov[i][j]).abs() < 4.0 * se, "cov {i}{j}: {s}");
+        }
+    }
+    let singular = vec![vec![1.0, 2.0], vec![2.0, 4.0]];
+    let w = chimes::mcmc::ensemble::ball_from_covariance(&[0.0, 0.0], &singular, 50, 1, |_| true)
+        .unwrap();
+    assert!(w.iter().all(|p| (p[1] - 2.0 * p[0]).abs() < 1e-9));
+    assert!(w.iter().any(|p| p[0].abs() > 0.3));
+    // Only accepted points are returned.
+    let w = chimes::mcmc::ensemble::ball_from_covariance(&c, &cov, 20, 2, |p| p[0] > 1.0).unwrap();
+    assert!(w.iter().all(|p| p[0] > 1.0));
 }

@@ -52,10 +52,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     cfg.validate()?;
     let problem = &scenario.problem;
     let prior = JointPrior::new(problem.param_names(), problem.bounds(), &sections.priors)?;
-    let (centre, reference) = if sections.mcmc.init == InitKind::Ball && !args.resume {
+    let (centre, reference) = if sections.mcmc.init != InitKind::Prior && !args.resume {
         common.base_point(&scenario)?
     } else {
         (problem.start(), None)
+    };
+    let covariance = if sections.mcmc.init == InitKind::Covariance && !args.resume {
+        Some(chimes::fit::identifiability::analyse(problem, &centre)?.covariance)
+    } else {
+        None
     };
     // a model failure inside the bounds is reported with its own message, not as a bare NaN
     let first_error: Mutex<Option<String>> = Mutex::new(None);
@@ -75,6 +80,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         problem_id: problem_id(&text, problem),
         centre,
         reference,
+        covariance,
     };
     let bar = progress_bar(sections.mcmc.steps as u64, common.quiet);
     let result = run_to_dir(post, &prior, &sections.mcmc, &opts, |p: &Progress| {

@@ -26,6 +26,9 @@ pub enum InitKind {
     Ball,
     /// Independent draws from the prior.
     Prior,
+    /// Draws from the Gauss–Newton (Laplace) covariance at the fit optimum: a ball as wide as the posterior
+    /// in every direction (needs the fit, i.e. not `--no-fit`).
+    Covariance,
 }
 
 /// Which ensemble move.

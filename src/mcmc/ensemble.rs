@@ -411,3 +411,57 @@ pub fn ball_around(
         })
         .collect()
 }
+
+/// `n_walkers` draws from the Gaussian N(`centre`, `covariance`) (the Laplace approximation of the posterior at
+/// the fit optimum), each redrawn until `accept` holds; a singular or slightly indefinite covariance is used
+/// through its non-negative eigen-part (the walkers then lie along the directions the data do not fix).
+pub fn ball_from_covariance(
+    centre: &[f64],
+    covariance: &[Vec<f64>],
+    n_walkers: usize,
+    seed: u64,
+    accept: impl Fn(&[f64]) -> bool,
+) -> Result<Vec<Vec<f64>>> {
+    use rand_distr::{Distribution, StandardNormal};
+    let d = centre.len();
+    if covariance.len() != d || covariance.iter().any(|r| r.len() != d) {
+        return Err(ChimesError::invalid(
+            "mcmc.init",
+            format!("covariance is not {d} × {d}"),
+        ));
+    }
+    if covariance.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(ChimesError::invalid(
+            "mcmc.init",
+            "the fit covariance has non-finite entries: use init = \"ball\"",
+        ));
+    }
+    let m = nalgebra::DMatrix::from_fn(d, d, |i, j| 0.5 * (covariance[i][j] + covariance[j][i]));
+    let eig = nalgebra::SymmetricEigen::new(m);
+    // L = V √Λ₊, so L z ~ N(0, V Λ₊ Vᵀ)
+    let l = nalgebra::DMatrix::from_fn(d, d, |i, k| {
+        eig.eigenvectors[(i, k)] * eig.eigenvalues[k].max(0.0).sqrt()
+    });
+    (0..n_walkers)
+        .map(|w| {
+            let mut rng = stream_rng(seed, u64::MAX, 5, w as u64);
+            for _ in 0..1000 {
+                let z: Vec<f64> = (0..d)
+                    .map(|_| {
+                        <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut rng)
+                    })
+                    .collect();
+                let p: Vec<f64> = (0..d)
+                    .map(|i| centre[i] + (0..d).map(|k| l[(i, k)] * z[k]).sum::<f64>())
+                    .collect();
+                if accept(&p) {
+                    return Ok(p);
+                }
+            }
+            Err(ChimesError::invalid(
+                "mcmc.init",
+                format!("could not place walker {w} near {centre:?} inside the prior"),
+            ))
+        })
+        .collect()
+}

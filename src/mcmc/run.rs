@@ -11,7 +11,7 @@ use super::chain_io;
 use super::checkpoint::Checkpoint;
 use super::config::{InitKind, McmcConfig, MoveKind};
 use super::de::DifferentialEvolutionMove;
-use super::ensemble::{EnsembleSampler, Move, ball_around, stream_rng};
+use super::ensemble::{EnsembleSampler, Move, ball_around, ball_from_covariance, stream_rng};
 use super::plots;
 use super::prior::JointPrior;
 use super::stretch::StretchMove;
@@ -82,6 +82,8 @@ pub struct RunOptions<'a> {
     pub centre: Vec<f64>,
     /// A point marked on the corner plot (the fit optimum), if any.
     pub reference: Option<Vec<f64>>,
+    /// Covariance of the initial walkers for `init = "covariance"` (the fit's Gauss–Newton covariance).
+    pub covariance: Option<Vec<Vec<f64>>>,
 }
 
 /// `summary.json`.
@@ -121,7 +123,29 @@ pub fn initial_walkers(
     cfg: &McmcConfig,
     centre: &[f64],
 ) -> Result<Vec<Vec<f64>>> {
+    initial_walkers_with(log_post, prior, cfg, centre, None)
+}
+
+/// As [`initial_walkers`]; `covariance` is the ball of `init = "covariance"` (required there).
+pub fn initial_walkers_with(
+    log_post: &(impl Fn(&[f64]) -> f64 + Sync),
+    prior: &JointPrior,
+    cfg: &McmcConfig,
+    centre: &[f64],
+    covariance: Option<&[Vec<f64>]>,
+) -> Result<Vec<Vec<f64>>> {
     match cfg.init {
+        InitKind::Covariance => {
+            let cov = covariance.ok_or_else(|| {
+                ChimesError::invalid(
+                    "mcmc.init",
+                    "\"covariance\" starts from the fit's covariance: run the fit first (no --no-fit)",
+                )
+            })?;
+            ball_from_covariance(centre, cov, cfg.walkers, cfg.seed, |p| {
+                log_post(p).is_finite()
+            })
+        }
         InitKind::Ball => {
             if !prior.in_bounds(centre) {
                 return Err(ChimesError::invalid(
@@ -199,7 +223,13 @@ where
             Some(step),
         )
     } else {
-        let init = initial_walkers(&log_post, prior, cfg, &opts.centre)?;
+        let init = initial_walkers_with(
+            &log_post,
+            prior,
+            cfg,
+            &opts.centre,
+            opts.covariance.as_deref(),
+        )?;
         (EnsembleSampler::new(&log_post, mv, &init, cfg.seed)?, None)
     };
     let total = cfg.steps as u64;
