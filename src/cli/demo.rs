@@ -10,7 +10,6 @@ use anyhow::{Context, Result};
 use chimes::atmosphere::config::AtmosphereConfig;
 use chimes::demo::scene::{self, CLASSES, SceneLayout};
 use chimes::io::atomic::write_atomic;
-use chimes::io::envi::EnviCube;
 use chimes::report::{Report, Section, Table};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -97,20 +96,6 @@ impl Timer {
     }
 }
 
-/// Mean spectrum of an ROI of a cube, and the band centres.
-fn roi_mean(cube: &EnviCube, rect: (usize, usize, usize, usize)) -> Result<Vec<f64>> {
-    let (r0, c0, h, w) = rect;
-    let mut acc = vec![0.0; cube.bands()];
-    for r in r0..r0 + h {
-        for c in c0..c0 + w {
-            for (a, v) in acc.iter_mut().zip(cube.pixel_spectrum(r, c)?) {
-                *a += v;
-            }
-        }
-    }
-    Ok(acc.into_iter().map(|v| v / (h * w) as f64).collect())
-}
-
 fn write_two_columns(path: &Path, x: &[f64], name: &str, y: &[f64], comment: &str) -> Result<()> {
     let mut s = format!("# {comment}\nwavelength_nm,{name}\n");
     for (a, b) in x.iter().zip(y) {
@@ -138,11 +123,61 @@ fn scene_mean_reflectance(layout: &SceneLayout, grid_nm: &[f64]) -> Result<Vec<f
     Ok(mean)
 }
 
-fn fit_scenario(truth: &AtmosphereConfig, s: &Settings) -> Result<String> {
+/// The free cloud parameters of a demo scenario.
+#[derive(Clone, Copy, PartialEq)]
+enum Parameterisation {
+    /// Cw and R, as the paper's grid (degenerate: eq. 25 depends on Cw·R).
+    CwR,
+    /// δ (eq. 25) and R: well conditioned.
+    TauR,
+}
+
+const FREE_CW_R: &str = r#"[[free]]
+name = "cloud.liquid_water_g_m3"
+min = 0.01
+max = 0.25
+start = 0.05
+
+[[free]]
+name = "cloud.thickness_km"
+min = 0.001
+max = 0.040
+start = 0.030"#;
+
+// R ≥ 5 m: δ = 1.8 over a 1 m slab would need Cw > 5 g m⁻³ (the model's limit).
+const FREE_TAU_R: &str = r#"[[free]]
+name = "cloud.optical_depth"
+min = 0.02
+max = 1.8
+start = 0.3
+
+[[free]]
+name = "cloud.thickness_km"
+min = 0.005
+max = 0.040
+start = 0.030"#;
+
+/// Fit scenario of the demo: the panels are ROIs of the cube `cube` (relative to the fit directory; the ROI
+/// mean is the measurement, its standard deviation the σ of the χ² objective).
+fn fit_scenario(
+    truth: &AtmosphereConfig,
+    s: &Settings,
+    layout: &SceneLayout,
+    cube: &str,
+    free: Parameterisation,
+) -> Result<String> {
+    let roi = |i: usize| {
+        let (r0, c0, h, w) = layout.rois[i].rect;
+        format!("[{r0}, {}, {c0}, {}]", r0 + h, c0 + w)
+    };
+    let free = match free {
+        Parameterisation::CwR => FREE_CW_R,
+        Parameterisation::TauR => FREE_TAU_R,
+    };
     let g = &truth.geometry;
     let cloud = truth.cloud.as_ref().context("truth has a cloud")?;
     Ok(format!(
-        r#"# chimes demo: fit the cloud (Cw, R) of the synthetic Selene-like scene from its white and black panels.
+        r#"# chimes demo: fit the cloud of the synthetic Selene-like scene from its white and black panel ROIs.
 bands_exclude = [[1340.0, 1460.0], [1790.0, 1960.0]]
 
 [geometry]
@@ -182,26 +217,18 @@ noise = {{ kind = "snr", snr = 300.0 }}
 [[panel]]
 name = "white"
 reflectance = 0.99
-measured = "measured_white.csv"
+cube = "{cube}"
+roi = {roi_white}
 background = "background.csv"
 
 [[panel]]
 name = "black"
 reflectance = 0.02
-measured = "measured_black.csv"
+cube = "{cube}"
+roi = {roi_black}
 background = "background.csv"
 
-[[free]]
-name = "cloud.liquid_water_g_m3"
-min = 0.01
-max = 0.25
-start = 0.05
-
-[[free]]
-name = "cloud.thickness_km"
-min = 0.001
-max = 0.040
-start = 0.030
+{free}
 
 [objective]
 kind = "chi2"
@@ -224,6 +251,8 @@ lut_nodes = {nodes}
         reff = cloud.effective_radius_um,
         step = s.step_nm,
         nodes = s.lut_nodes,
+        roi_white = roi(0),
+        roi_black = roi(1),
     ))
 }
 
@@ -275,6 +304,50 @@ fn write_render_dir(
     Ok(())
 }
 
+/// Write `dir/scenario.toml` (Cw, R), `dir/mcmc.toml` (Cw, R) and `dir/mcmc_tau.toml` (δ, R) fitting the
+/// panel ROIs of `cube`, and the scene-mean background reflectance `dir/background.csv`.
+fn write_fit_dirs(
+    dir: &Path,
+    truth: &AtmosphereConfig,
+    s: &Settings,
+    layout: &SceneLayout,
+    cube: &str,
+) -> Result<()> {
+    let grid: Vec<f64> = (400..=2520).map(f64::from).collect();
+    let bg = scene_mean_reflectance(layout, &grid)?;
+    write_two_columns(
+        &dir.join("background.csv"),
+        &grid,
+        "reflectance",
+        &bg,
+        "scene-mean reflectance (panel background, eq. 13)",
+    )?;
+    // The walkers start from the fit's Gauss–Newton covariance (a ball as wide as the posterior).
+    let mcmc = format!(
+        "\n[mcmc]\nwalkers = {}\nsteps = {}\nseed = 7\ninit = \"covariance\"\n",
+        s.walkers, s.steps
+    );
+    let cw_r = fit_scenario(truth, s, layout, cube, Parameterisation::CwR)?;
+    let tau_r = fit_scenario(truth, s, layout, cube, Parameterisation::TauR)?;
+    write_atomic(dir.join("scenario.toml"), cw_r.as_bytes())?;
+    write_atomic(dir.join("mcmc.toml"), (cw_r + &mcmc).as_bytes())?;
+    write_atomic(dir.join("mcmc_tau.toml"), (tau_r + &mcmc).as_bytes())?;
+    Ok(())
+}
+
+fn fit_quiet(dir: &Path, file: &str, out: &Path, quiet: bool) -> Result<()> {
+    super::fit::run(super::fit::Args {
+        scenario: dir.join(file),
+        out: Some(out.to_path_buf()),
+        method: None,
+        no_lut: false,
+        quiet,
+        synthesize: None,
+        snr: 0.0,
+        seed: 1,
+    })
+}
+
 fn json(path: &Path) -> Result<serde_json::Value> {
     let t = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     serde_json::from_str(&t).with_context(|| format!("{}: not JSON", path.display()))
@@ -315,70 +388,65 @@ pub fn run(args: Args) -> Result<()> {
         )
     })?;
 
-    // 2. fit from the panel ROIs of the ground truth, then the posterior
+    // 2. fit from the panel ROIs of the ground truth, then the posterior in both parameterisations
     let fit_dir = out.join("fit");
-    t.step("panel ROIs → fit scenario", || {
-        let cube = EnviCube::open(&gt)?;
-        let wl = cube
-            .header
-            .wavelength_nm
-            .clone()
-            .context("ground truth has no wavelengths")?;
-        for (name, roi) in [("white", &layout.rois[0]), ("black", &layout.rois[1])] {
-            let l = roi_mean(&cube, roi.rect)?;
-            write_two_columns(
-                &fit_dir.join(format!("measured_{name}.csv")),
-                &wl,
-                "radiance_w_m2_sr_um",
-                &l,
-                &format!("{name} panel ROI mean of the synthetic ground truth"),
-            )?;
-        }
-        let grid: Vec<f64> = (400..=2520).map(f64::from).collect();
-        let bg = scene_mean_reflectance(&layout, &grid)?;
-        write_two_columns(
-            &fit_dir.join("background.csv"),
-            &grid,
-            "reflectance",
-            &bg,
-            "scene-mean reflectance (panel background, eq. 13)",
-        )?;
-        let scenario = fit_scenario(&truth, &s)?;
-        write_atomic(fit_dir.join("scenario.toml"), scenario.as_bytes())?;
-        let mcmc = format!(
-            "{scenario}\n[mcmc]\nwalkers = {}\nsteps = {}\nseed = 7\n",
-            s.walkers, s.steps
-        );
-        write_atomic(fit_dir.join("mcmc.toml"), mcmc.as_bytes())?;
-        Ok(())
+    let truth_cube = "../truth/radiance.hdr";
+    t.step("fit scenarios (panel ROIs of the ground truth)", || {
+        write_fit_dirs(&fit_dir, &truth, &s, &layout, truth_cube)
     })?;
     t.step("fit (global then local)", || {
-        super::fit::run(super::fit::Args {
-            scenario: fit_dir.join("scenario.toml"),
-            out: Some(fit_dir.clone()),
-            method: None,
-            no_lut: false,
-            quiet: args.quiet,
-            synthesize: None,
-            snr: 0.0,
-            seed: 1,
-        })
+        fit_quiet(&fit_dir, "scenario.toml", &fit_dir, args.quiet)
     })?;
     let mcmc_dir = out.join("mcmc");
-    t.step("posterior (ensemble MCMC)", || {
-        super::mcmc::run(super::mcmc::Args {
-            common: super::scenario_sections::ScenarioArgs {
-                scenario: fit_dir.join("mcmc.toml"),
-                out: mcmc_dir.clone(),
-                no_fit: false,
-                no_lut: false,
-                quiet: args.quiet,
-            },
-            resume: false,
-            steps: None,
-            walkers: None,
-            seed: None,
-        })
+    let mcmc_tau_dir = out.join("mcmc_tau");
+    for (name, file, dir) in [
+        (
+            "posterior (ensemble MCMC, δ and R)",
+            "mcmc_tau.toml",
+            &mcmc_tau_dir,
+        ),
+        (
+            "posterior (ensemble MCMC, Cw and R)",
+            "mcmc.toml",
+            &mcmc_dir,
+        ),
+    ] {
+        t.step(name, || {
+            super::mcmc::run(super::mcmc::Args {
+                common: super::scenario_sections::ScenarioArgs {
+                    scenario: fit_dir.join(file),
+                    out: dir.clone(),
+                    no_fit: false,
+                    no_lut: false,
+                    quiet: args.quiet,
+                },
+                resume: false,
+                steps: None,
+                walkers: None,
+                seed: None,
+            })
+        })?;
+    }
+    // Control: the same fit on a ground truth rendered with BOAEM (the adjacency model of the fit, eq. 13)
+    // instead of the volumetric mode, to separate model error from fit error.
+    let control_dir = out.join("fit_control");
+    t.step("control: ground truth rendered with BOAEM, fitted", || {
+        render(
+            &out.join("truth/scene.toml"),
+            &out.join("truth_boaem"),
+            "boaem",
+            false,
+            s.spp_truth,
+            &args,
+        )?;
+        write_fit_dirs(
+            &control_dir,
+            &truth,
+            &s,
+            &layout,
+            "../truth_boaem/radiance.hdr",
+        )?;
+        fit_quiet(&control_dir, "scenario.toml", &control_dir, true)
     })?;
 
     // 3. render the best fit
@@ -431,21 +499,79 @@ pub fn run(args: Args) -> Result<()> {
 
     // 5. report
     let total = t.1.elapsed().as_secs_f64();
-    let report = build_report(&out, &args, &fit, &mcmc_dir, &comparisons, &t.0, total)?;
+    let posteriors = [
+        (Parameterisation::CwR, mcmc_dir.clone()),
+        (Parameterisation::TauR, mcmc_tau_dir.clone()),
+    ];
+    let control = json(&control_dir.join("fit.json"))?;
+    let reff = truth.cloud.as_ref().map_or(8.33, |c| c.effective_radius_um);
+    let report = build_report(
+        &out,
+        &args,
+        (&fit, &control),
+        &posteriors,
+        reff,
+        &comparisons,
+        &t.0,
+        total,
+    )?;
     let (md, html) = report.write(&out, "report")?;
     println!("{}\n{}", md.display(), html.display());
     Ok(())
+}
+
+fn fmt6(v: Option<f64>) -> String {
+    v.map_or("–".into(), |x| format!("{x:.6}"))
 }
 
 fn fmt(v: Option<f64>) -> String {
     v.map_or("–".into(), |x| format!("{x:.4}"))
 }
 
+/// Cw·R (g m⁻³ km) of every kept sample of the chain in `dir` (after burn-in, thinned as its summary).
+fn chain_product(dir: &Path, free: Parameterisation, reff_um: f64) -> Result<Vec<f64>> {
+    let summary = json(&dir.join("summary.json"))?;
+    let get = |k: &str| summary.get(k).and_then(|v| v.as_u64()).unwrap_or(0) as usize;
+    let (burn, thin) = (get("burn_in"), get("thin").max(1));
+    let t = chimes::io::spectra_csv::CsvTable::read(dir.join("chain.csv"))?;
+    let step = t.f64_column(t.column_index("step")?)?;
+    let first = match free {
+        Parameterisation::CwR => "cloud.liquid_water_g_m3",
+        Parameterisation::TauR => "cloud.optical_depth",
+    };
+    let a = t.f64_column(t.column_index(first)?)?;
+    let r = t.f64_column(t.column_index("cloud.thickness_km")?)?;
+    // δ per unit Cw·R (eq. 25)
+    let delta_per_product = chimes::atmosphere::config::optical_depth_eq25(1.0, 1.0, reff_um);
+    Ok((0..step.len())
+        .filter(|&i| {
+            let k = step[i] as usize;
+            k >= burn && (k - burn) % thin == 0
+        })
+        .map(|i| match free {
+            Parameterisation::CwR => a[i] * r[i],
+            Parameterisation::TauR => a[i] / delta_per_product,
+        })
+        .collect())
+}
+
+fn quantiles(mut v: Vec<f64>) -> [Option<f64>; 3] {
+    v.sort_by(f64::total_cmp);
+    [0.16, 0.5, 0.84]
+        .map(|q| (!v.is_empty()).then(|| chimes::mcmc::summary::quantile_sorted(&v, q)))
+}
+
+fn parameter(v: &serde_json::Value, name: &str) -> Option<f64> {
+    v.get("parameters")?.get(name)?.as_f64()
+}
+
+#[allow(clippy::too_many_arguments)]
 fn build_report(
     out: &Path,
     args: &Args,
-    fit: &serde_json::Value,
-    mcmc_dir: &Path,
+    (fit, control): (&serde_json::Value, &serde_json::Value),
+    posteriors: &[(Parameterisation, PathBuf)],
+    reff_um: f64,
     comparisons: &[(String, PathBuf)],
     timings: &[(String, f64)],
     total_s: f64,
@@ -455,58 +581,160 @@ fn build_report(
         "A synthetic Selene-like scene (grass field, concrete target, tree rows, calibration panels; 0.7 m GSD, sensor at 944 m, \
          12 Aug 2014 13:04 GMT geometry) was rendered under a hidden true atmosphere (cloud Cw = {TRUE_CW_G_M3} g/m³, R = {TRUE_R_KM} km, \
          base 0.61 km; continental aerosol AOT550 = {TRUE_AOT550}) with the volumetric adjacency mode and SNR-300 noise. \
-         This ground truth is SYNTHETIC. The cloud was then fitted from the white and black panel ROIs, its posterior sampled, \
-         and the best fit rendered and compared with the truth.{}",
+         This ground truth is SYNTHETIC. The cloud was then fitted from the white and black panel ROIs (ROI mean = measurement, \
+         ROI standard deviation = σ), its posterior sampled, and the best fit rendered and compared with the truth.{}",
         if args.quick { " Quick mode: small scene, few samples per pixel, short chain." } else { "" }
     )));
-    // parameters against the truth
-    let mut params = Table::new(vec![
-        "parameter".into(),
-        "truth".into(),
-        "fit".into(),
-        "posterior 16 %".into(),
-        "median".into(),
-        "84 %".into(),
-    ]);
-    let summary = json(&mcmc_dir.join("summary.json")).ok();
+    let true_product = TRUE_CW_G_M3 * TRUE_R_KM;
+    let true_delta =
+        chimes::atmosphere::config::optical_depth_eq25(TRUE_CW_G_M3, TRUE_R_KM, reff_um);
     let truth_of = |n: &str| match n {
         "cloud.liquid_water_g_m3" => Some(TRUE_CW_G_M3),
         "cloud.thickness_km" => Some(TRUE_R_KM),
+        "cloud.optical_depth" => Some(true_delta),
         _ => None,
     };
-    if let Some(p) = fit.get("parameters").and_then(|p| p.as_object()) {
-        for (name, v) in p {
-            let q = summary
-                .as_ref()
-                .and_then(|s| s.get("parameters"))
-                .and_then(|ps| ps.as_array())
-                .and_then(|a| {
-                    a.iter()
-                        .find(|e| e.get("name").and_then(|n| n.as_str()) == Some(name.as_str()))
-                });
-            let qv = |k: &str| q.and_then(|q| q.get(k)).and_then(|x| x.as_f64());
-            params.push(vec![
-                name.clone(),
+    let head = |first: &str| -> Vec<String> {
+        [
+            first,
+            "truth",
+            "fit",
+            "fit on BOAEM truth (control)",
+            "posterior 16 %",
+            "median",
+            "84 %",
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let mut fit_sec = Section::new("Panel fit and posterior");
+    let mut chains = Table::new(
+        [
+            "parameterisation",
+            "walkers × steps",
+            "acceptance",
+            "τ estimate (steps)",
+            "τ status",
+        ]
+        .map(String::from)
+        .to_vec(),
+    );
+    let mut product = Table::new(head("Cw·R, g m⁻³ km"));
+    let product_of = |v: &serde_json::Value| {
+        Some(parameter(v, "cloud.liquid_water_g_m3")? * parameter(v, "cloud.thickness_km")?)
+    };
+    for (free, dir) in posteriors {
+        let label = match free {
+            Parameterisation::CwR => "(Cw, R)",
+            Parameterisation::TauR => "(δ, R)",
+        };
+        let summary = json(&dir.join("summary.json"))?;
+        let ps = summary
+            .get("parameters")
+            .and_then(|p| p.as_array())
+            .cloned()
+            .unwrap_or_default();
+        let mut table = Table::new(head(&format!("parameter {label}")));
+        for q in &ps {
+            let name = q.get("name").and_then(|n| n.as_str()).unwrap_or("");
+            let qv = |k: &str| q.get(k).and_then(|x| x.as_f64());
+            let (f, c) = if *free == Parameterisation::CwR || name == "cloud.thickness_km" {
+                (parameter(fit, name), parameter(control, name))
+            } else {
+                (None, None)
+            };
+            table.push(vec![
+                name.to_string(),
                 fmt(truth_of(name)),
-                fmt(v.as_f64()),
+                fmt(f),
+                fmt(c),
                 fmt(qv("q16")),
                 fmt(qv("median")),
                 fmt(qv("q84")),
             ]);
         }
+        fit_sec = fit_sec.table(table);
+        let [q16, q50, q84] = quantiles(chain_product(dir, *free, reff_um)?);
+        product.push(vec![
+            format!("from the {label} chain"),
+            fmt6(Some(true_product)),
+            fmt6(product_of(fit)),
+            fmt6(product_of(control)),
+            fmt6(q16),
+            fmt6(q50),
+            fmt6(q84),
+        ]);
+        let taus: Vec<String> = ps
+            .iter()
+            .map(|q| {
+                q.get("tau_estimate")
+                    .and_then(|x| x.as_f64())
+                    .map_or("–".into(), |t| format!("{t:.1}"))
+            })
+            .collect();
+        let status = summary
+            .get("tau_status")
+            .and_then(|s| s.as_str())
+            .unwrap_or("");
+        chains.push(vec![
+            label.to_string(),
+            format!(
+                "{} × {}",
+                summary
+                    .get("n_walkers")
+                    .and_then(|x| x.as_u64())
+                    .unwrap_or(0),
+                summary.get("n_steps").and_then(|x| x.as_u64()).unwrap_or(0)
+            ),
+            fmt(summary.get("acceptance_mean").and_then(|x| x.as_f64())),
+            taus.join(", "),
+            if status == "ok" {
+                "reliable (≥ 50 τ)".into()
+            } else {
+                "chain shorter than 50 τ: estimate only".into()
+            },
+        ]);
     }
-    let mut fit_sec = Section::new("Panel fit and posterior").table(params).paragraph(
-        "Cw and R enter the cloud optical depth δ = 3·Cw·R/(2·ρw·r) (eq. 25) almost only as a product: the panels constrain δ \
-         well and Cw, R individually poorly. The fit report (fit/fit.json, `identifiability`) gives the Hessian, the correlation \
-         and the curve of equivalent solutions; the corner plot shows the Cw–R valley.",
-    );
+    let off = |v: Option<f64>| {
+        v.map_or("–".into(), |v| {
+            format!("{:+.1} %", 100.0 * (v / true_product - 1.0))
+        })
+    };
+    let nrmse_black = |v: &serde_json::Value| {
+        v.get("nrmse_fit")
+            .and_then(|n| n.get("black"))
+            .and_then(|x| x.as_f64())
+    };
+    fit_sec = fit_sec
+        .table(product)
+        .table(chains)
+        .paragraph(format!(
+            "Cw and R enter the cloud optical depth δ = 3·Cw·R/(2·ρw·r) (eq. 25) almost only as a product: the panels constrain δ \
+             (or Cw·R) well and Cw, R individually poorly. The (Cw, R) chain has to follow a curved valley Cw·R = const; the (δ, R) \
+             chain samples the same posterior in coordinates where it is nearly axis-aligned (shorter τ). Both start from the fit's \
+             Gauss–Newton covariance. The fit report (fit/fit.json, `identifiability`) gives the Hessian, the correlation and the curve \
+             of equivalent solutions."
+        ))
+        .paragraph(format!(
+            "Model error vs fit error: Cw·R of the fit is {} from the truth (black-panel NRMSE {}); the same fit on a ground truth \
+             rendered with BOAEM — the adjacency model of the fit's forward model, eq. 13 — is {} off (black-panel NRMSE {}). \
+             The offset therefore comes from the volumetric-mode ground truth, whose panel radiance the eq. 11/13 forward model \
+             does not reproduce (mostly in the blue, where the volumetric render is brighter than eq. 13 for every surface), not \
+             from the optimiser, the noise or the band exclusion.",
+            off(product_of(fit)),
+            fmt(nrmse_black(fit)),
+            off(product_of(control)),
+            fmt(nrmse_black(control)),
+        ));
     for (p, c) in [
         (
             "fit/fit.png",
             "Measured and fitted panel radiance (figure 14 of the paper)",
         ),
+        ("mcmc_tau/corner.png", "Posterior of (δ, R)"),
         ("mcmc/corner.png", "Posterior of (Cw, R)"),
-        ("mcmc/trace.png", "Chains"),
+        ("mcmc_tau/trace.png", "Chains (δ, R)"),
+        ("mcmc/trace.png", "Chains (Cw, R)"),
     ] {
         if out.join(p).exists() {
             fit_sec = fit_sec.figure(out.join(p), c);

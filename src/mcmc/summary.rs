@@ -25,6 +25,9 @@ pub struct ParamSummary {
     pub tau: Option<f64>,
     /// Monte Carlo standard error of the mean, `sd √(τ / (walkers × steps))` (null without τ).
     pub mcse_mean: Option<f64>,
+    /// The τ estimate even when the chain is too short for it to be trusted (for progress reports; null
+    /// when it cannot be computed at all).
+    pub tau_estimate: Option<f64>,
 }
 
 /// Whole-run summary.
@@ -98,6 +101,7 @@ pub fn summarise(
         Ok(t) => (Some(t), "ok".to_string()),
         Err(e) => (None, e.to_string()),
     };
+    let tau_estimate = estimate_tau(chain, burn, TAU_C);
     let samples = chain.flat_samples(burn, thin);
     let n_after = chain.n_steps().saturating_sub(burn);
     let parameters = samples
@@ -121,6 +125,7 @@ pub fn summarise(
                 q84: quantile_sorted(&sorted, 0.84),
                 tau: t,
                 mcse_mean: t.map(|t| sd * (t / (chain.n_walkers * n_after.max(1)) as f64).sqrt()),
+                tau_estimate: tau_estimate.get(d).copied().flatten(),
             }
         })
         .collect();
