@@ -41,7 +41,8 @@ def run_chimes(chimes_bin, out):
     wall = time.perf_counter() - t0
     summary = json.loads((out / "summary.json").read_text())
     chain = np.load(out / "chain.npy")  # [steps, walkers, params] as emcee's get_chain()
-    return chain, summary, wall
+    log_prob = np.load(out / "log_prob.npy")  # [steps, walkers]
+    return chain, log_prob, summary, wall
 
 
 def run_emcee(sc, centre):
@@ -60,8 +61,11 @@ def run_emcee(sc, centre):
 def test_emcee_and_chimes_mcmc_sample_the_same_posterior(scenario, chimes_bin, tmp_path):
     assert emcee.__version__ == "3.1.6"
     sc = scenario(SCENARIO)
-    chain_c, summary, wall_c = run_chimes(chimes_bin, tmp_path / "mcmc")
+    chain_c, log_prob_c, summary, wall_c = run_chimes(chimes_bin, tmp_path / "mcmc")
     assert chain_c.shape == (STEPS, WALKERS, sc.dim)
+    # emcee samples the posterior chimes mcmc sampled: same value at the points of the chimes chain
+    pts = chain_c[::STEPS // 20].reshape(-1, sc.dim)
+    np.testing.assert_allclose(sc.log_posterior_batch(pts), log_prob_c[::STEPS // 20].ravel(), rtol=1e-12)
     assert [p["name"] for p in summary["parameters"]] == list(sc.names)
     centre = np.array(summary["reference"])  # the fit optimum chimes mcmc centred its ball on
     sampler, wall_e = run_emcee(sc, centre)
