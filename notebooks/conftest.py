@@ -1,10 +1,11 @@
-"""Shared fixtures of the Python cross-checks that use the chimes bindings (`import chimes`, built from
+"""Shared fixtures and helpers of the Python cross-checks that use the chimes bindings (`import chimes`, built from
 crates/py with maturin, see the README's Python section).
 
 Without the bindings those tests are skipped, unless CHIMES_REQUIRE_BINDINGS=1 (set by .ci/run), where a
 missing module is an error: CI must not pass by skipping them."""
 from __future__ import annotations
 
+import importlib
 import os
 from pathlib import Path
 
@@ -15,15 +16,18 @@ FITS = ROOT / "fits"
 BIN = ROOT / "target" / "release" / "chimes"
 
 
+def require(module: str):
+    """Import `module` (the bindings `chimes`, or a pinned package of requirements.txt), or skip the test
+    module; under CHIMES_REQUIRE_BINDINGS=1 (CI) a missing module is an error, not a skip."""
+    if os.environ.get("CHIMES_REQUIRE_BINDINGS") == "1":
+        return importlib.import_module(module)
+    hint = "build: see README, section Python" if module == "chimes" else "pip install -r notebooks/requirements.txt"
+    return pytest.importorskip(module, reason=f"{module} not installed ({hint})")
+
+
 def import_chimes():
     """The bindings module, or a skip (an error when CHIMES_REQUIRE_BINDINGS=1)."""
-    try:
-        import chimes
-    except ImportError as e:
-        if os.environ.get("CHIMES_REQUIRE_BINDINGS") == "1":
-            raise
-        pytest.skip(f"chimes bindings not installed ({e}); build: see README, section Python")
-    return chimes
+    return require("chimes")
 
 
 @pytest.fixture(scope="session")

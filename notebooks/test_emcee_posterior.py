@@ -23,9 +23,9 @@ import time
 import numpy as np
 import pytest
 
-from conftest import FITS
+from conftest import FITS, require
 
-emcee = pytest.importorskip("emcee")
+emcee = require("emcee")
 
 SCENARIO = "selene/fit_tau.toml"
 WALKERS, STEPS, SEED = 32, 8000, 1

@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import FITS
+from conftest import require
 
-nlopt = pytest.importorskip("nlopt")
+nlopt = require("nlopt")
 
 # Fast scenarios of fits/ (LUT-backed; see fits/README.md): (δ, R) and the degenerate (Cw, R).
 SCENARIOS = ["selene/fit_tau.toml", "selene/fit.toml"]

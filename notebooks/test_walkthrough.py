@@ -7,8 +7,10 @@ from pathlib import Path
 
 import pytest
 
-nbformat = pytest.importorskip("nbformat")
-nbclient = pytest.importorskip("nbclient")
+from conftest import require
+
+nbformat = require("nbformat")
+nbclient = require("nbclient")
 
 NOTEBOOK = Path(__file__).with_name("walkthrough.ipynb")
 # Figures: fit + residuals, corner plot, radiance sensitivity, objective maps.
