@@ -68,3 +68,15 @@ def test_bad_input_raises_chimes_error(chimes_py, scenario, tmp_path):
     bad.write_text((FITS / SCENARIO).read_text().replace("[objective]", "[objective]\nkindd = 1"))
     with pytest.raises(chimes_py.ChimesError, match="kindd"):
         chimes_py.Scenario.from_toml(str(bad))
+
+
+def test_fit_settings_override_the_scenario(chimes_py, scenario):
+    sc = scenario(SCENARIO)
+    assert sc.solver_settings["method"] == "global-local"
+    res = sc.fit(method="nelder-mead", max_iters=50)
+    assert res["solver"] == "nelder-mead" and res["names"] == sc.names
+    assert sc.objective(res["parameters"]) == res["objective"]
+    with pytest.raises(chimes_py.ChimesError, match="max_iter"):
+        sc.fit(max_iter=5)
+    with pytest.raises(chimes_py.ChimesError, match="simplex"):
+        sc.fit(method="simplex")
