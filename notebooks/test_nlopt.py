@@ -11,6 +11,7 @@ algorithm's result is printed. Tolerances (both must hold, else the test fails a
   1e-6 of the minimum allows twice that distance, hence 4), H the central-difference Hessian of the
   objective in (δ, R) at the chimes optimum. For scale, the printed Δ/σ uses the Gauss–Newton standard
   error σ (`Scenario.identifiability`) carried to (δ, R).
+The LUT the scenario fits on is checked the same way against nlopt on the direct model.
 """
 from __future__ import annotations
 
@@ -172,4 +173,35 @@ def test_chimes_fit_matches_nlopt_best(chimes_py, scenario, rel):
     report = "\n".join(lines)
     print(report)
     assert abs(fc - fn) <= REL_OBJECTIVE * fn, report
+    assert level <= 4 * REL_OBJECTIVE, report
+
+
+def test_lut_optimum_is_the_direct_model_optimum(chimes_py, scenario):
+    """The scenario fits on a LUT; LN_BOBYQA on the direct (embedded) model, started at the chimes optimum,
+    finds the direct model's optimum: the LUT optimum must lie in its 1e-6 level set as well."""
+    rel = "selene/fit_tau.toml"
+    sc = scenario(rel)
+    direct = chimes_py.Scenario.from_toml(str(sc.path), no_lut=True)
+    res = sc.fit()
+    xc = np.array(res["parameters"])
+    lo = np.array([b[0] for b in sc.bounds])
+    hi = np.array([b[1] for b in sc.bounds])
+    o = nlopt.opt(nlopt.LN_BOBYQA, sc.dim)
+    o.set_lower_bounds(lo)
+    o.set_upper_bounds(hi)
+    o.set_min_objective(lambda x, grad: direct.objective(x))
+    o.set_initial_step(list(0.01 * (hi - lo)))
+    o.set_xtol_rel(1e-8)
+    o.set_ftol_rel(1e-12)
+    o.set_maxeval(300)
+    xd = np.array(o.optimize(list(xc)))
+    fd, fc = o.last_optimum_value(), direct.objective(xc)
+    d = xc - xd
+    H = hessian_well_conditioned(chimes_py, sc, xc)
+    level = 0.5 * d @ H @ d / fd
+    report = (f"{rel}: LUT optimum {xc.tolist()} (direct objective {fc:.15g}); direct optimum {xd.tolist()} "
+              f"f={fd:.15g} ({o.get_numevals()} evaluations); relative difference {(fc - fd) / fd:+.3e}; "
+              f"½ΔᵀHΔ/f = {level:.2e}")
+    print(report)
+    assert (fc - fd) <= REL_OBJECTIVE * fd, report
     assert level <= 4 * REL_OBJECTIVE, report
