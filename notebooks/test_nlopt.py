@@ -4,7 +4,9 @@ chimes minimises, through the bindings (`chimes.Scenario.objective`); chimes run
 
 The chimes optimum is compared with nlopt's best (lowest objective over the four algorithms); every
 algorithm's result is printed. Tolerances (both must hold, else the test fails and prints both optima):
-* objective: |f_chimes − f_nlopt| ≤ 1e-6 · f_nlopt (issue 7);
+* objective: |f_chimes − f_nlopt| ≤ 1e-6 · f_nlopt (issue 7), and chimes no worse than nlopt's best by more
+  than 1e-8 relative (100 × the default Nelder–Mead tolerance, relative to the objective; an absolute
+  tolerance once stopped chimes 6e-7 short in the Cw·R valley, which this bound catches);
 * parameters, in the well-conditioned parameterisation (cloud optical depth δ of eq. 25, R; a (Cw, R)
   scenario is mapped to (δ, R), since along its Cw·R valley far-apart points are equally good): the two
   optima lie within the same 1e-6 level set of the objective, ½ Δᵀ H Δ ≤ 4 · 1e-6 · f (each optimum within
@@ -29,6 +31,7 @@ nlopt = require("nlopt")
 SCENARIOS = ["selene/fit_tau.toml", "selene/fit.toml"]
 ALGORITHMS = ["LN_BOBYQA", "LN_SBPLX", "GN_DIRECT_L", "GN_CRS2_LM"]
 REL_OBJECTIVE = 1e-6
+REL_WORSE = 1e-8
 
 CW, R, DELTA, REFF = ("cloud.liquid_water_g_m3", "cloud.thickness_km", "cloud.optical_depth",
                       "cloud.effective_radius_um")
@@ -173,6 +176,7 @@ def test_chimes_fit_matches_nlopt_best(chimes_py, scenario, rel):
     report = "\n".join(lines)
     print(report)
     assert abs(fc - fn) <= REL_OBJECTIVE * fn, report
+    assert fc - fn <= REL_WORSE * fn, report
     assert level <= 4 * REL_OBJECTIVE, report
 
 
