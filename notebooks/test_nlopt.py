@@ -4,13 +4,16 @@ chimes minimises, through the bindings (`chimes.Scenario.objective`); chimes run
 
 The chimes optimum is compared with nlopt's best (lowest objective over the four algorithms); every
 algorithm's result is printed. Tolerances (both must hold, else the test fails and prints both optima):
-* objective: |f_chimes − f_nlopt| ≤ 1e-6 · f_nlopt (issue 7);
+* objective: |f_chimes − f_nlopt| ≤ 1e-6 · f_nlopt (issue 7), and chimes no worse than nlopt's best by more
+  than 1e-8 relative (100 × the default Nelder–Mead tolerance, relative to the objective; an absolute
+  tolerance once stopped chimes 6e-7 short in the Cw·R valley, which this bound catches);
 * parameters, in the well-conditioned parameterisation (cloud optical depth δ of eq. 25, R; a (Cw, R)
   scenario is mapped to (δ, R), since along its Cw·R valley far-apart points are equally good): the two
   optima lie within the same 1e-6 level set of the objective, ½ Δᵀ H Δ ≤ 4 · 1e-6 · f (each optimum within
   1e-6 of the minimum allows twice that distance, hence 4), H the central-difference Hessian of the
   objective in (δ, R) at the chimes optimum. For scale, the printed Δ/σ uses the Gauss–Newton standard
   error σ (`Scenario.identifiability`) carried to (δ, R).
+The LUT the scenario fits on is checked the same way against nlopt on the direct model.
 """
 from __future__ import annotations
 
@@ -20,14 +23,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import FITS
+from conftest import require
 
-nlopt = pytest.importorskip("nlopt")
+nlopt = require("nlopt")
 
 # Fast scenarios of fits/ (LUT-backed; see fits/README.md): (δ, R) and the degenerate (Cw, R).
 SCENARIOS = ["selene/fit_tau.toml", "selene/fit.toml"]
 ALGORITHMS = ["LN_BOBYQA", "LN_SBPLX", "GN_DIRECT_L", "GN_CRS2_LM"]
 REL_OBJECTIVE = 1e-6
+REL_WORSE = 1e-8
 
 CW, R, DELTA, REFF = ("cloud.liquid_water_g_m3", "cloud.thickness_km", "cloud.optical_depth",
                       "cloud.effective_radius_um")
@@ -172,4 +176,36 @@ def test_chimes_fit_matches_nlopt_best(chimes_py, scenario, rel):
     report = "\n".join(lines)
     print(report)
     assert abs(fc - fn) <= REL_OBJECTIVE * fn, report
+    assert fc - fn <= REL_WORSE * fn, report
+    assert level <= 4 * REL_OBJECTIVE, report
+
+
+def test_lut_optimum_is_the_direct_model_optimum(chimes_py, scenario):
+    """The scenario fits on a LUT; LN_BOBYQA on the direct (embedded) model, started at the chimes optimum,
+    finds the direct model's optimum: the LUT optimum must lie in its 1e-6 level set as well."""
+    rel = "selene/fit_tau.toml"
+    sc = scenario(rel)
+    direct = chimes_py.Scenario.from_toml(str(sc.path), no_lut=True)
+    res = sc.fit()
+    xc = np.array(res["parameters"])
+    lo = np.array([b[0] for b in sc.bounds])
+    hi = np.array([b[1] for b in sc.bounds])
+    o = nlopt.opt(nlopt.LN_BOBYQA, sc.dim)
+    o.set_lower_bounds(lo)
+    o.set_upper_bounds(hi)
+    o.set_min_objective(lambda x, grad: direct.objective(x))
+    o.set_initial_step(list(0.01 * (hi - lo)))
+    o.set_xtol_rel(1e-8)
+    o.set_ftol_rel(1e-12)
+    o.set_maxeval(300)
+    xd = np.array(o.optimize(list(xc)))
+    fd, fc = o.last_optimum_value(), direct.objective(xc)
+    d = xc - xd
+    H = hessian_well_conditioned(chimes_py, sc, xc)
+    level = 0.5 * d @ H @ d / fd
+    report = (f"{rel}: LUT optimum {xc.tolist()} (direct objective {fc:.15g}); direct optimum {xd.tolist()} "
+              f"f={fd:.15g} ({o.get_numevals()} evaluations); relative difference {(fc - fd) / fd:+.3e}; "
+              f"½ΔᵀHΔ/f = {level:.2e}")
+    print(report)
+    assert (fc - fd) <= REL_OBJECTIVE * fd, report
     assert level <= 4 * REL_OBJECTIVE, report
