@@ -2,7 +2,7 @@
 `chimes rt solve` (the `inputs` object of ../shared/refs/disort records).
 
 Used only by the Python cross-checks and the `chimes bench rt` benchmark; never linked into chimes.
-As a script: reads a list of problems as JSON on stdin, prints the outputs (and `--time N` the median
+As a script: reads a list of problems as JSON on stdin, prints the outputs (and `--time N` the shortest
 solve time in seconds over N repeats) as JSON on stdout.
 """
 from __future__ import annotations
@@ -101,7 +101,7 @@ def time_solve(p: dict, reps: int) -> float:
         t0 = time.perf_counter()
         s.solve()
         ts.append(time.perf_counter() - t0)
-    return float(np.median(ts))
+    return float(np.min(ts))  # the minimum rejects preempted solves
 
 
 def main() -> None:

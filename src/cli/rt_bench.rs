@@ -102,8 +102,8 @@ fn errors(s: &Solution, r: &Solution, incident: f64) -> (f64, f64) {
     (ef, er)
 }
 
-/// Median wall time of one solve (the median rejects the solves preempted on a loaded machine, as the
-/// Python side does for cdisort).
+/// Shortest wall time of one solve over at least 20 repeats and `min_time_s` (the minimum rejects the
+/// solves preempted on the shared machine, as the Python side does for cdisort).
 fn time_ours(p: &Problem, min_time_s: f64) -> anyhow::Result<(f64, Solution)> {
     let mut solver = Solver::new();
     let mut out = Solution::default();
@@ -115,8 +115,7 @@ fn time_ours(p: &Problem, min_time_s: f64) -> anyhow::Result<(f64, Solution)> {
         solver.solve_into(p, &mut out)?;
         times.push(t.elapsed().as_secs_f64());
     }
-    times.sort_by(f64::total_cmp);
-    Ok((times[times.len() / 2], out))
+    Ok((times.iter().copied().fold(f64::INFINITY, f64::min), out))
 }
 
 fn solution_from_json(v: &serde_json::Value) -> Option<Solution> {
@@ -209,7 +208,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         "chimes-rt vs cdisort 2.1.3 (nanodisort); errors against chimes-rt at {REF_STREAMS} streams;"
     );
     println!(
-        "'nadir' = fluxes + radiance at umu = ±1 (m = 0 only), 'full' = 8 umu x 5 phi x all levels\n"
+        "'nadir' = fluxes + radiance at umu = ±1 (m = 0 only), 'full' = 8 umu x 5 phi x all levels;"
+    );
+    println!(
+        "times: minimum over repeated solves (chimes-rt: >= 20 and 0.2 s; cdisort: 30 repeats)\n"
     );
     for name in ["aerosol", "cloud"] {
         let base = case(name);
