@@ -45,7 +45,7 @@ pub fn legendre_series(x: f64, out: &mut [f64]) {
     }
 }
 
-/// Recurrence coefficients `a_l = (2l-1)/l`, `b_l = (l-1)/l` for [`legendre_series_fast`].
+/// Recurrence coefficients `a_l = (2l-1)/l`, `b_l = (l-1)/l` for [`LegendreTable::series`].
 #[derive(Debug, Clone, Default)]
 pub struct LegendreTable {
     a: Vec<f64>,

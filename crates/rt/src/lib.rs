@@ -40,22 +40,25 @@
 //!
 //! # Speed (measured)
 //!
-//! `chimes bench rt` (two-layer aerosol and thin-cloud cases, cdisort 2.1.3 through `nanodisort` timed
-//! in the same run, median of repeated solves) on the shared 2-core machine, before → after this
-//! module's current method (same run conditions, both binaries back to back):
+//! `chimes bench rt` (two-layer aerosol / thin-cloud cases; cdisort 2.1.3 through `nanodisort` timed in
+//! the same run; minimum wall time over repeated solves, which rejects preemption on the shared
+//! 2-core machine), the previous version (band LU, `nalgebra` eigen-solver and `nstr × nstr` LU for
+//! the particular solution) and this one run back to back, ratio = cdisort time / chimes-rt time:
 //!
-//! | nstr | fluxes + nadir, × cdisort | full field, × cdisort |
+//! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  | 1.5–1.6 → 2.2–2.5 | 1.7–1.8 → 1.9–2.0 |
-//! | 8  | 1.4–1.5 → 2.0–2.2 | 1.5–1.6 → 1.7–1.8 |
-//! | 16 | 1.4 → 2.1–2.3 | 1.0–1.3 → 1.5–1.6 |
-//! | 32 | 1.3 → 2.3–2.6 | 1.1 → 3.2–3.4 |
+//! | 4  | 1.45 / 1.45 → 2.2 / 2.2 | 1.7 / 1.7 → 2.2 / 2.1 |
+//! | 8  | 1.46 / 1.44 → 2.2 / 2.2 | 1.6 / 1.5 → 2.1 / 2.0 |
+//! | 16 | 1.43 / 1.38 → 2.2 / 2.2 | 1.3 / 1.1 → 1.8 / 1.8 |
+//! | 32 | 1.36 / 1.35 → 2.5 / 2.4 | 1.1 / 1.1 → 1.7 / 1.7 |
 //!
 //! at equal error (same streams, same delta-M + TMS/IMS: the errors against the 64-stream reference
-//! agree with cdisort's to the printed digits). Instruction counts (callgrind, `examples/rt_loop`,
-//! aerosol case, per solve, fluxes + nadir): 4 streams 93k → 55k, 16 streams 470k → 275k, 32 streams
-//! 2.2M → 1.07M; with 11 layers at 32 streams 12.3M → 6.4M. The 5× goal for fluxes + nadir is not
-//! reached: what remains is spread over the eigen-solver, the block eliminations, the source
+//! agree with cdisort's to the printed digits). Own time per solve, fluxes + nadir: 6.4 → 4.2 µs (4
+//! streams), 29 → 18.6 µs (16), 119 → 66 µs (32); full field at 32 streams 2.99 → 1.98 ms.
+//! Instruction counts (callgrind, `examples/rt_loop`, aerosol case, per solve, fluxes + nadir):
+//! 4 streams 93k → 55k, 16 streams 470k → 278k, 32 streams 2.2M → 1.07M; with 11 layers at 32
+//! streams 12.3M → 6.4M. The 5× goal for fluxes + nadir is not reached: what remains is spread over
+//! the eigen-solver, the block eliminations (tiny matrices, loop overhead dominates), the source
 //! integrals and the 257-moment single-scattering correction, none above a quarter of the time.
 //!
 //! Numerical safeguards: conservative scattering uses the exact linear-in-τ pair (no dithering of the
