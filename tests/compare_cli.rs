@@ -199,3 +199,61 @@ matrix = { sim = ["sim.hdr", "sim2.hdr", "sim3.hdr"] }
     );
     assert_eq!(trees[0].1, trees[1].1);
 }
+
+#[test]
+fn bands_marked_bad_in_bbl_are_left_out() {
+    // The simulation is the ground truth + 0.25 in every band except band 3, which is off by 100 but
+    // flagged bad in the ground truth's bbl: the l1 of eq. A2 is then (B − 1) × 0.25 at every pixel.
+    let d = tempfile::tempdir().unwrap();
+    setup(d.path());
+    let gt = EnviCube::open(d.path().join("gt.hdr")).unwrap();
+    let sim = EnviCube::open(d.path().join("sim.hdr")).unwrap();
+    let (rows, cols, bands) = gt.shape();
+    let mut data = Vec::new();
+    for r in 0..rows {
+        for c in 0..cols {
+            for b in 0..bands {
+                data.push(sim.get(r, c, b) + if b == 3 { 100.0 } else { 0.0 });
+            }
+        }
+    }
+    let mut h = sim.header.clone();
+    h.interleave = Interleave::Bip;
+    write_cube_bip(d.path().join("bad.hdr"), h, &data).unwrap();
+    let mut gdata = Vec::new();
+    for r in 0..rows {
+        for c in 0..cols {
+            for b in 0..bands {
+                gdata.push(gt.get(r, c, b));
+            }
+        }
+    }
+    let mut h = gt.header.clone();
+    h.interleave = Interleave::Bip;
+    h.bbl = Some((0..bands).map(|b| b != 3).collect());
+    write_cube_bip(d.path().join("gt_bbl.hdr"), h, &gdata).unwrap();
+    let o = chimes(
+        d.path(),
+        &[
+            "compare",
+            "bad.hdr",
+            "gt_bbl.hdr",
+            "--out",
+            "c",
+            "--eigen",
+            "2",
+        ],
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let want = format!("mean error [{:.4}]", (B - 1) as f64 * 0.25);
+    assert!(t.contains(&want) && t.contains("bbl"), "{t}");
+    // Without the bbl the bad band dominates.
+    let o = chimes(
+        d.path(),
+        &[
+            "compare", "bad.hdr", "gt.hdr", "--out", "c2", "--eigen", "2",
+        ],
+    );
+    assert!(!text(&o).contains(&want), "{}", text(&o));
+}

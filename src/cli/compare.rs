@@ -1,6 +1,7 @@
 //! `chimes compare SIM.hdr GT.hdr [--rois ROIS.csv] --out DIR`: evaluation of a simulated radiance cube
 //! against a ground truth (paper section 7, appendix A).
 use anyhow::Context;
+use chimes::compare::cube::{BandSubset, good_bands};
 use chimes::compare::output::{OutputOptions, l1_caption, roi_table, write_outputs};
 use chimes::compare::{CompareOptions, Resampled, SpectralCube, check_grids, compare, read_rois};
 use chimes::io::envi::EnviCube;
@@ -71,7 +72,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         n_eigen: args.eigen,
         eigen_stride: args.eigen_stride,
     };
-    let c = compare(sim_view, &gt, &rois, &opts)?;
+    // Bands flagged bad in the ENVI `bbl` of either cube (the simulation's only when on the same bands)
+    // are left out of every metric.
+    let sim_bbl = mismatch
+        .is_empty()
+        .then_some(sim.header.bbl.as_deref())
+        .flatten();
+    let keep = good_bands(gt.bands(), &[gt.header.bbl.as_deref(), sim_bbl]);
+    let dropped = gt.bands() - keep.len();
+    let mut c = if dropped > 0 {
+        let (s, g) = (
+            BandSubset::new(sim_view, keep.clone())?,
+            BandSubset::new(&gt, keep)?,
+        );
+        compare(&s, &g, &rois, &opts)?
+    } else {
+        compare(sim_view, &gt, &rois, &opts)?
+    };
+    if dropped > 0 {
+        c.notes.push(format!(
+            "{dropped} of {} bands are marked bad in the ENVI bbl and were left out",
+            gt.bands()
+        ));
+    }
     let t_analysis = t0.elapsed().as_secs_f64();
     let o = OutputOptions {
         sim_name: args.sim_name.clone(),

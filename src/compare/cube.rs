@@ -170,3 +170,82 @@ impl SpectralCube for crate::io::envi::EnviCube {
         Ok(())
     }
 }
+
+/// The bands `keep` of a cube (e.g. the bands both cubes' ENVI `bbl` mark good), in that order.
+pub struct BandSubset<'a> {
+    inner: &'a dyn SpectralCube,
+    keep: Vec<usize>,
+}
+
+impl<'a> BandSubset<'a> {
+    /// View of `inner` restricted to the band indices `keep` (increasing, each < `inner.bands()`).
+    pub fn new(inner: &'a dyn SpectralCube, keep: Vec<usize>) -> Result<Self> {
+        if keep.is_empty()
+            || keep.windows(2).any(|w| w[0] >= w[1])
+            || keep.last().is_some_and(|&b| b >= inner.bands())
+        {
+            return Err(ChimesError::invalid(
+                inner.label(),
+                format!(
+                    "band subset must be a non-empty increasing list of indices below {}",
+                    inner.bands()
+                ),
+            ));
+        }
+        Ok(Self { inner, keep })
+    }
+}
+
+/// The bands marked good (`bbl` = 1) in every one of `bbl` lists (`None` = all good), for `n` bands.
+pub fn good_bands(n: usize, bbl: &[Option<&[bool]>]) -> Vec<usize> {
+    (0..n)
+        .filter(|&b| {
+            bbl.iter()
+                .all(|l| l.is_none_or(|l| l.get(b).copied().unwrap_or(true)))
+        })
+        .collect()
+}
+
+impl SpectralCube for BandSubset<'_> {
+    fn label(&self) -> String {
+        self.inner.label()
+    }
+    fn rows(&self) -> usize {
+        self.inner.rows()
+    }
+    fn cols(&self) -> usize {
+        self.inner.cols()
+    }
+    fn bands(&self) -> usize {
+        self.keep.len()
+    }
+    fn wavelength_nm(&self) -> Option<Vec<f64>> {
+        self.inner
+            .wavelength_nm()
+            .map(|w| self.keep.iter().map(|&b| w[b]).collect())
+    }
+    fn ignore_value(&self) -> Option<f64> {
+        self.inner.ignore_value()
+    }
+    fn read_row(&self, row: usize, out: &mut [f64]) -> Result<()> {
+        let (nb, cols) = (self.inner.bands(), self.inner.cols());
+        if out.len() != cols * self.keep.len() {
+            return Err(ChimesError::invalid(
+                self.label(),
+                format!(
+                    "row buffer of {} values for {cols} columns × {} bands",
+                    out.len(),
+                    self.keep.len()
+                ),
+            ));
+        }
+        let mut full = vec![0.0; cols * nb];
+        self.inner.read_row(row, &mut full)?;
+        for (c, px) in out.chunks_exact_mut(self.keep.len()).enumerate() {
+            for (o, &b) in px.iter_mut().zip(&self.keep) {
+                *o = full[c * nb + b];
+            }
+        }
+        Ok(())
+    }
+}

@@ -34,19 +34,10 @@ pub trait PanelForwardModel: Send + Sync {
     fn describe(&self) -> String;
 }
 
-/// Free parameters (by dotted name) → the per-wavelength atmosphere quantities.
-///
-/// The embedded atmosphere model and the analytic stand-in of the tests both implement it.
-pub trait AtmosphereSource: Send + Sync {
-    /// Quantities for the parameters `values` of `names` (other keys keep their configured values).
-    fn spectrum(&self, names: &[String], values: &[f64]) -> Result<AtmosphereSpectrum>;
-    /// The configured (fixed) value of a dotted parameter.
-    fn get_param(&self, name: &str) -> Result<f64>;
-    /// Wavelength grid the spectra are computed on, nm.
-    fn wavelength_nm(&self) -> &[f64];
-    /// One line describing the source.
-    fn describe(&self) -> String;
-}
+/// Free parameters (by dotted name) → the per-wavelength atmosphere quantities: the one source trait of
+/// chimes ([`crate::sources::AtmosphereSource`]), implemented by the embedded model, chimes LUTs, imported
+/// spectra and the analytic stand-in.
+pub use crate::sources::AtmosphereSource;
 
 /// Fine-grid spectrum → sensor bands (eq. 26).
 pub trait BandProjection: Send + Sync {
@@ -148,6 +139,7 @@ impl PanelSurface {
 /// The direct forward model: atmosphere source → eq. 11 or 13 per panel on the fine grid → bands.
 pub struct AtmospherePanelModel {
     source: Box<dyn AtmosphereSource>,
+    grid_nm: Vec<f64>,
     names: Vec<String>,
     panels: Vec<PanelSurface>,
     bands: Box<dyn BandProjection>,
@@ -161,7 +153,8 @@ impl AtmospherePanelModel {
         panels: Vec<PanelSurface>,
         bands: Box<dyn BandProjection>,
     ) -> Result<Self> {
-        let n = source.wavelength_nm().len();
+        let grid_nm = source.wavelength_nm()?;
+        let n = grid_nm.len();
         if bands.n_fine() != n {
             return Err(ChimesError::invalid(
                 "sensor bands",
@@ -185,10 +178,16 @@ impl AtmospherePanelModel {
         }
         Ok(Self {
             source,
+            grid_nm,
             names,
             panels,
             bands,
         })
+    }
+
+    /// Wavelength grid of the source, nm.
+    pub fn wavelength_nm(&self) -> &[f64] {
+        &self.grid_nm
     }
 
     /// The atmosphere source.
@@ -245,7 +244,13 @@ impl PanelForwardModel for AtmospherePanelModel {
         scratch: &mut [f64],
         out: &mut [f64],
     ) -> Result<()> {
-        let atm = self.source.spectrum(&self.names, params)?;
+        let named: Vec<(String, f64)> = self
+            .names
+            .iter()
+            .cloned()
+            .zip(params.iter().copied())
+            .collect();
+        let atm = self.source.spectrum(&named)?;
         let n = self.bands.n_fine();
         if atm.len() != n {
             return Err(ChimesError::Numerical(format!(
@@ -271,54 +276,9 @@ impl PanelForwardModel for AtmospherePanelModel {
     }
 }
 
-/// The embedded atmosphere model as a source: `config.set_param` for every free parameter (δ =
-/// `cloud.optical_depth` last, so it converts to Cw at this evaluation's R and r), then `model.compute`.
-pub struct EmbeddedAtmosphere {
-    cfg: crate::atmosphere::config::AtmosphereConfig,
-    model: crate::atmosphere::model::AtmosphereModel,
-    grid_nm: Vec<f64>,
-}
-
-impl EmbeddedAtmosphere {
-    /// Prepare the model for `cfg`.
-    pub fn new(cfg: crate::atmosphere::config::AtmosphereConfig) -> Result<Self> {
-        let model = crate::atmosphere::model::AtmosphereModel::new(&cfg)?;
-        let grid_nm = cfg.spectral.grid_nm();
-        Ok(Self {
-            cfg,
-            model,
-            grid_nm,
-        })
-    }
-}
-
-impl AtmosphereSource for EmbeddedAtmosphere {
-    fn spectrum(&self, names: &[String], values: &[f64]) -> Result<AtmosphereSpectrum> {
-        let mut cfg = self.cfg.clone();
-        let delta = "cloud.optical_depth";
-        for (n, &v) in names.iter().zip(values).filter(|(n, _)| *n != delta) {
-            cfg.set_param(n, v)?;
-        }
-        for (n, &v) in names.iter().zip(values).filter(|(n, _)| *n == delta) {
-            cfg.set_param(n, v)?;
-        }
-        self.model.compute(&cfg)
-    }
-    fn get_param(&self, name: &str) -> Result<f64> {
-        self.cfg.get_param(name)
-    }
-    fn wavelength_nm(&self) -> &[f64] {
-        &self.grid_nm
-    }
-    fn describe(&self) -> String {
-        format!(
-            "embedded atmosphere model, {} wavelengths {}–{} nm",
-            self.grid_nm.len(),
-            self.grid_nm.first().unwrap_or(&0.0),
-            self.grid_nm.last().unwrap_or(&0.0)
-        )
-    }
-}
+/// The embedded atmosphere model as a fit source (δ = `cloud.optical_depth` is applied last, so it converts
+/// to Cw at each evaluation's R and r): [`crate::sources::EmbeddedSource`].
+pub type EmbeddedAtmosphere = crate::sources::EmbeddedSource;
 
 impl BandProjection for crate::bands::ConvolutionMatrix {
     fn n_bands(&self) -> usize {

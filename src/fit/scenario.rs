@@ -15,7 +15,7 @@ use super::panels::{
 };
 use super::problem::FitProblem;
 use super::solvers::SolverConfig;
-use super::standin::{STANDIN_PARAMS, StandInAtmosphere};
+use super::standin::StandInAtmosphere;
 use crate::atmosphere::config::{
     AerosolSection, AtmosphereConfig, AtmosphereSection, CloudSection, GeometryConfig,
     SolverSection, SpectralSection,
@@ -116,6 +116,10 @@ pub enum ModelKind {
     Embedded,
     /// The analytic stand-in (tests and demonstrations of the fit machinery only).
     Standin,
+    /// A chimes LUT directory (`[forward] table`): built by `chimes lut build` from the embedded model or 6S,
+    /// or imported from MODTRAN/6S/libRadtran output by `chimes lut import`; its axes must include the free
+    /// parameters.
+    Lut,
 }
 
 /// `[forward]`: model choice and LUT.
@@ -125,6 +129,8 @@ pub struct ForwardSection {
     /// Atmosphere model.
     #[serde(default)]
     pub model: ModelKind,
+    /// The chimes LUT directory of `model = "lut"` (relative to the scenario file).
+    pub table: Option<PathBuf>,
     /// Interpolate a LUT over the free parameters instead of calling the model at every evaluation.
     #[serde(default)]
     pub lut: bool,
@@ -235,16 +241,6 @@ pub struct Scenario {
     pub lut: Option<LutInfo>,
     /// Sensor band centres and FWHM, nm.
     pub band_fwhm_nm: Vec<f64>,
-}
-
-fn standin_source(cfg: &AtmosphereConfig) -> Result<StandInAtmosphere> {
-    let mut s = StandInAtmosphere::new(cfg.spectral.grid_nm())?;
-    for (name, _) in STANDIN_PARAMS {
-        if let Ok(v) = cfg.get_param(name) {
-            s.set_param(name, v)?;
-        }
-    }
-    Ok(s)
 }
 
 fn sensor_bands(
@@ -362,9 +358,24 @@ pub fn forward_parts(
     }
     let source: Box<dyn AtmosphereSource> = match file.forward.model {
         ModelKind::Embedded => Box::new(EmbeddedAtmosphere::new(cfg.clone())?),
-        ModelKind::Standin => Box::new(standin_source(&cfg)?),
+        ModelKind::Standin => Box::new(StandInAtmosphere::from_config(&cfg)?),
+        ModelKind::Lut => {
+            let dir = file.forward.table.as_ref().ok_or_else(|| {
+                ChimesError::invalid(
+                    "forward.table",
+                    "model = \"lut\" needs `table` (a chimes LUT directory, see `chimes lut`)",
+                )
+            })?;
+            Box::new(crate::lut::LutSource::open(&resolve(base, dir))?)
+        }
     };
-    let grid = source.wavelength_nm().to_vec();
+    if file.forward.table.is_some() && file.forward.model != ModelKind::Lut {
+        return Err(ChimesError::invalid(
+            "forward.table",
+            "only used with model = \"lut\"",
+        ));
+    }
+    let grid = source.wavelength_nm()?;
     let bands = sensor_bands(file, base, measured_wavelength_nm)?;
     let centres_nm = bands.centres_nm();
     let fwhm_nm = bands.fwhm_nm();
@@ -426,9 +437,10 @@ pub fn forward_parts(
         });
     }
     let key_material = format!(
-        "{}\n{:?}\n{:?}\n{:?}\n{:?}",
+        "{}\n{:?} {}\n{:?}\n{:?}\n{:?}",
         cfg.to_toml_string()?,
         file.forward.model,
+        source.describe(),
         surfaces,
         centres_nm,
         fwhm_nm

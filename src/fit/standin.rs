@@ -49,6 +49,17 @@ impl StandInAtmosphere {
         })
     }
 
+    /// Stand-in on the grid of `cfg` with every stand-in parameter `cfg` defines taken from it.
+    pub fn from_config(cfg: &crate::atmosphere::AtmosphereConfig) -> Result<Self> {
+        let mut s = Self::new(cfg.spectral.grid_nm())?;
+        for (name, _) in STANDIN_PARAMS {
+            if let Ok(v) = cfg.get_param(name) {
+                s.set_param(name, v)?;
+            }
+        }
+        Ok(s)
+    }
+
     /// Stand-in on a regular grid `start_nm..=end_nm` every `step_nm`.
     pub fn regular(start_nm: f64, end_nm: f64, step_nm: f64) -> Result<Self> {
         if !(step_nm > 0.0 && end_nm > start_nm) {
@@ -201,10 +212,21 @@ fn water_band_absorption(lam_nm: f64) -> f64 {
 }
 
 impl AtmosphereSource for StandInAtmosphere {
-    fn spectrum(&self, names: &[String], values: &[f64]) -> Result<AtmosphereSpectrum> {
+    fn name(&self) -> &str {
+        "standin"
+    }
+    fn parameter_names(&self) -> Vec<String> {
+        STANDIN_PARAMS
+            .iter()
+            .map(|(n, _)| n.to_string())
+            .chain([OPTICAL_DEPTH.to_string()])
+            .collect()
+    }
+    fn spectrum(&self, params: &[(String, f64)]) -> Result<AtmosphereSpectrum> {
         let mut v = self.values.clone();
         let mut delta = None;
-        for (name, &x) in names.iter().zip(values) {
+        for (name, x) in params {
+            let x = *x;
             if name == OPTICAL_DEPTH {
                 delta = Some(x);
             } else {
@@ -234,8 +256,8 @@ impl AtmosphereSource for StandInAtmosphere {
         }
         Ok(self.values[Self::index(name)?])
     }
-    fn wavelength_nm(&self) -> &[f64] {
-        &self.wavelength_nm
+    fn wavelength_nm(&self) -> Result<Vec<f64>> {
+        Ok(self.wavelength_nm.clone())
     }
     fn describe(&self) -> String {
         format!(
@@ -271,9 +293,9 @@ mod tests {
     #[test]
     fn thicker_cloud_darkens_ground() {
         let s = StandInAtmosphere::regular(400.0, 2500.0, 10.0).unwrap();
-        let names = vec!["cloud.liquid_water_g_m3".to_string()];
-        let thin = s.spectrum(&names, &[0.01]).unwrap();
-        let thick = s.spectrum(&names, &[0.25]).unwrap();
+        let cw = |v: f64| vec![("cloud.liquid_water_g_m3".to_string(), v)];
+        let thin = s.spectrum(&cw(0.01)).unwrap();
+        let thick = s.spectrum(&cw(0.25)).unwrap();
         thin.validate().unwrap();
         assert!(thick.e_dir_ground_w_m2_um[10] < thin.e_dir_ground_w_m2_um[10]);
         assert!(thick.path_radiance_w_m2_sr_um[10] > thin.path_radiance_w_m2_sr_um[10]);

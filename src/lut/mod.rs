@@ -2,7 +2,6 @@
 //! names such as `aerosol.aot550`) so that `fit`, `mcmc` and `render` can use any source — the embedded
 //! model, 6S, MODTRAN, libRadtran — through one [`AtmosphereSource`]. Multilinear interpolation with a
 //! leave-one-out error estimate ([`interp`]); on-disk layout NPY + JSON ([`format`], `docs/rt-sources.md`).
-pub mod fit_source;
 pub mod format;
 pub mod interp;
 
@@ -200,5 +199,42 @@ impl AtmosphereSource for LutSource {
     }
     fn spectrum(&self, params: &[(String, f64)]) -> Result<AtmosphereSpectrum> {
         Ok(interp::interpolate(&self.lut, params)?.0)
+    }
+    /// The base configuration's value when the table records one, else the middle node of the axis.
+    fn get_param(&self, name: &str) -> Result<f64> {
+        if let Some(text) = &self.lut.provenance.base_config
+            && let Ok(cfg) = crate::atmosphere::AtmosphereConfig::from_toml_str(
+                text,
+                std::path::Path::new("lut.json:provenance.base_config"),
+            )
+            && let Ok(v) = cfg.get_param(name)
+        {
+            return Ok(v);
+        }
+        self.lut
+            .axes
+            .iter()
+            .find(|a| a.name == name)
+            .map(|a| a.values[a.values.len() / 2])
+            .ok_or_else(|| {
+                crate::error::ChimesError::invalid(name, format!("not an axis of {}", self.name))
+            })
+    }
+    fn wavelength_nm(&self) -> Result<Vec<f64>> {
+        Ok(self.lut.wavelength_nm.clone())
+    }
+    fn describe(&self) -> String {
+        format!(
+            "{} ({} backend, {} nodes over {:?}, {} wavelengths)",
+            self.name,
+            self.lut.provenance.backend,
+            self.lut.n_nodes(),
+            self.lut
+                .axes
+                .iter()
+                .map(|a| a.name.as_str())
+                .collect::<Vec<_>>(),
+            self.lut.wavelength_nm.len()
+        )
     }
 }

@@ -1,6 +1,7 @@
 //! Atmosphere sources: where the per-wavelength quantities of [`AtmosphereSpectrum`] come from.
 //!
-//! One trait, [`AtmosphereSource`], is implemented by the embedded model ([`EmbeddedSource`], the default),
+//! One trait, [`AtmosphereSource`] (also used by the panel fit as `chimes::fit::AtmosphereSource`), is
+//! implemented by the embedded model ([`EmbeddedSource`], the default),
 //! by chimes' own look-up tables ([`crate::lut::LutSource`]) and by fixed spectra imported from other
 //! radiative-transfer codes ([`ImportedSource`]): MODTRAN ([`modtran`]), 6S ([`sixs`]) and libRadtran
 //! ([`libradtran`]). Formats, recipes and conventions: `docs/rt-sources.md`.
@@ -33,7 +34,9 @@ pub struct SkyRadiance {
     pub radiance_w_m2_sr_um: Vec<f64>,
 }
 
-/// A source of atmosphere quantities, parameterised by dotted parameter names (`aerosol.aot550`, …).
+/// A source of atmosphere quantities, parameterised by dotted parameter names (`aerosol.aot550`, …): the one
+/// interface behind `fit`, `mcmc`, `sweep`, `lut build` and `render` (embedded model, chimes LUTs, imported
+/// 6S/MODTRAN/libRadtran spectra, the analytic stand-in of the tests).
 pub trait AtmosphereSource: Send + Sync {
     /// Short name for reports (`embedded`, `lut:<file>`, `modtran:<file>`, …).
     fn name(&self) -> &str;
@@ -41,11 +44,30 @@ pub trait AtmosphereSource: Send + Sync {
     fn parameter_names(&self) -> Vec<String> {
         Vec::new()
     }
-    /// The quantities for the given parameter values.
+    /// The quantities for the given parameter values (other parameters keep their configured values).
     fn spectrum(&self, params: &[(String, f64)]) -> Result<AtmosphereSpectrum>;
     /// Downwelling sky radiance at the ground, where the source has it.
     fn sky_radiance(&self, _params: &[(String, f64)]) -> Option<Result<SkyRadiance>> {
         None
+    }
+    /// The configured (fixed) value of a dotted parameter; an error names parameters the source lacks.
+    fn get_param(&self, name: &str) -> Result<f64> {
+        Err(ChimesError::invalid(
+            name,
+            format!(
+                "not a parameter of atmosphere source {} (parameters: {})",
+                self.name(),
+                self.parameter_names().join(", ")
+            ),
+        ))
+    }
+    /// Wavelength grid the spectra are given on, nm.
+    fn wavelength_nm(&self) -> Result<Vec<f64>> {
+        Ok(self.spectrum(&[])?.wavelength_nm)
+    }
+    /// One line describing the source (for reports).
+    fn describe(&self) -> String {
+        self.name().to_string()
     }
 }
 
@@ -91,6 +113,17 @@ impl AtmosphereSource for ImportedSource {
     fn sky_radiance(&self, _params: &[(String, f64)]) -> Option<Result<SkyRadiance>> {
         self.sky.clone().map(Ok)
     }
+    fn wavelength_nm(&self) -> Result<Vec<f64>> {
+        Ok(self.spectrum.wavelength_nm.clone())
+    }
+    fn describe(&self) -> String {
+        format!(
+            "{} ({}, fixed spectrum, {} wavelengths)",
+            self.name,
+            self.provenance.program,
+            self.spectrum.wavelength_nm.len()
+        )
+    }
 }
 
 /// The embedded model as a source: a base configuration whose dotted parameters are replaced per call.
@@ -98,17 +131,28 @@ impl AtmosphereSource for ImportedSource {
 pub struct EmbeddedSource {
     base: AtmosphereConfig,
     model: AtmosphereModel,
+    grid_nm: Vec<f64>,
 }
 
 impl EmbeddedSource {
     pub fn new(base: AtmosphereConfig) -> Result<Self> {
         let model = AtmosphereModel::new(&base)?;
-        Ok(Self { base, model })
+        let grid_nm = base.spectral.grid_nm();
+        Ok(Self {
+            base,
+            model,
+            grid_nm,
+        })
     }
-    /// The configuration with `params` applied.
+    /// The configuration with `params` applied; δ = `cloud.optical_depth` last, so that it converts to Cw
+    /// at this call's R and r (eq. 25).
     pub fn config_with(&self, params: &[(String, f64)]) -> Result<AtmosphereConfig> {
         let mut cfg = self.base.clone();
-        for (k, v) in params {
+        let delta = crate::fit::identifiability::OPTICAL_DEPTH;
+        for (k, v) in params.iter().filter(|(k, _)| k != delta) {
+            cfg.set_param(k, *v)?;
+        }
+        for (k, v) in params.iter().filter(|(k, _)| k == delta) {
             cfg.set_param(k, *v)?;
         }
         Ok(cfg)
@@ -127,5 +171,19 @@ impl AtmosphereSource for EmbeddedSource {
     }
     fn spectrum(&self, params: &[(String, f64)]) -> Result<AtmosphereSpectrum> {
         self.model.compute(&self.config_with(params)?)
+    }
+    fn get_param(&self, name: &str) -> Result<f64> {
+        self.base.get_param(name)
+    }
+    fn wavelength_nm(&self) -> Result<Vec<f64>> {
+        Ok(self.grid_nm.clone())
+    }
+    fn describe(&self) -> String {
+        format!(
+            "embedded atmosphere model, {} wavelengths {}–{} nm",
+            self.grid_nm.len(),
+            self.grid_nm.first().unwrap_or(&0.0),
+            self.grid_nm.last().unwrap_or(&0.0)
+        )
     }
 }
