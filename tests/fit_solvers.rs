@@ -9,7 +9,7 @@ const TRUTH: [f64; 2] = [0.12, 0.15];
 
 fn problem(noise_rel: f64, seed: u64, objective: ObjectiveKind) -> FitProblem {
     let atm = StandInAtmosphere::regular(400.0, 2500.0, 5.0).unwrap();
-    let grid = atm.wavelength_nm().to_vec();
+    let grid = atm.wavelength_nm().unwrap();
     let n = grid.len();
     let names = vec![
         "cloud.liquid_water_g_m3".to_string(),

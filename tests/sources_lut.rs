@@ -192,19 +192,16 @@ fn zero_axis_table_is_a_fixed_spectrum() {
 
 #[test]
 fn lut_serves_the_panel_fit() {
+    // `chimes::fit::AtmosphereSource` is the same trait as `chimes::sources::AtmosphereSource`.
     use chimes::fit::AtmosphereSource as FitSource;
     let l = Lut::build(axes(3), &Analytic, LutProvenance::default()).unwrap();
     let s = LutSource {
         name: "t".into(),
         lut: l,
     };
-    let names = vec![
-        "aerosol.aot550".to_string(),
-        "atmosphere.water_vapour_g_cm2".to_string(),
-    ];
-    let a = FitSource::spectrum(&s, &names, &[0.5, 2.5]).unwrap();
+    let a = FitSource::spectrum(&s, &p(0.5, 2.5)).unwrap();
     assert_eq!(a, AtmosphereSource::spectrum(&s, &p(0.5, 2.5)).unwrap());
     assert_eq!(s.get_param("aerosol.aot550").unwrap(), 0.5);
     assert!(s.get_param("cloud.base_km").is_err());
-    assert_eq!(FitSource::wavelength_nm(&s).len(), 7);
+    assert_eq!(FitSource::wavelength_nm(&s).unwrap().len(), 7);
 }
