@@ -22,6 +22,8 @@ pub enum What {
     Render(crate::cli::bench_render::Args),
     /// Panel fit: forward model direct vs LUT, every solver against the paper's 200-point grid.
     Fit(crate::cli::bench_fit::Args),
+    /// Atmospheric correction: pixel-spectra/s, 1 thread vs all threads, and the ENVI cube path.
+    Correct(crate::cli::bench_correct::Args),
 }
 
 /// Run a benchmark.
@@ -33,5 +35,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         What::Atmosphere(a) => crate::cli::bench_atmosphere::run(a),
         What::Render(a) => crate::cli::bench_render::run(a),
         What::Fit(a) => crate::cli::bench_fit::run(a),
+        What::Correct(a) => crate::cli::bench_correct::run(a),
     }
 }

@@ -7,6 +7,7 @@ pub mod bands;
 pub mod batch;
 pub mod bench;
 pub mod bench_atmosphere;
+pub mod bench_correct;
 pub mod bench_fit;
 pub mod bench_mcmc;
 pub mod bench_render;

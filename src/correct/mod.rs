@@ -88,9 +88,12 @@ pub fn correct_band(
             format!("{} values for {rows} × {cols}", radiance.len()),
         ));
     }
+    // One set of terms for the whole band unless the water column varies per pixel (hoisted: the
+    // per-pixel work is then a few multiply-adds the compiler can keep in registers).
+    let uniform = atm.terms(band);
     let terms = |p: usize| match water {
         Some(w) => w.terms_at(band, p),
-        None => atm.terms(band),
+        None => uniform,
     };
     let mut rho: Vec<f64> = (0..n)
         .map(|p| {
