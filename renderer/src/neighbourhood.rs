@@ -32,7 +32,7 @@ pub fn levels(half_sizes: &[usize], max_levels: usize) -> Vec<usize> {
 }
 
 fn kernel_spectrum(r: usize, px: usize, py: usize) -> Vec<f64> {
-    let mut k = vec![(0.0, 0.0); px * py];
+    let mut k = vec![Complex::new(0.0, 0.0); px * py];
     let r = r as i64;
     for dy in -r..=r {
         for dx in -r..=r {
@@ -41,12 +41,12 @@ fn kernel_spectrum(r: usize, px: usize, py: usize) -> Vec<f64> {
             }
             let x = dx.rem_euclid(px as i64) as usize;
             let y = dy.rem_euclid(py as i64) as usize;
-            k[y * px + x].0 = 1.0 / (dx * dx + dy * dy) as f64;
+            k[y * px + x].re = 1.0 / (dx * dx + dy * dy) as f64;
         }
     }
     fft_2d(&mut k, px, py, false);
     // The kernel is real and even, so its transform is real.
-    k.into_iter().map(|c| c.0).collect()
+    k.into_iter().map(|c| c.re).collect()
 }
 
 /// Weighted neighbourhood means of `n_fields` scalar fields on an `nx × ny` grid.
@@ -83,28 +83,24 @@ pub fn inverse_square_means(
     let n = nx * ny;
     // Convolve a pair of real fields packed as re + i·im; returns the per-level convolutions.
     let convolve_pair = |a: &[f64], b: Option<&[f64]>| -> Vec<(Vec<f64>, Vec<f64>)> {
-        let mut buf = vec![(0.0, 0.0); px * py];
+        let mut buf = vec![Complex::new(0.0, 0.0); px * py];
         for y in 0..ny {
             for x in 0..nx {
-                buf[y * px + x] = (a[y * nx + x], b.map_or(0.0, |b| b[y * nx + x]));
+                buf[y * px + x] = Complex::new(a[y * nx + x], b.map_or(0.0, |b| b[y * nx + x]));
             }
         }
         fft_2d(&mut buf, px, py, false);
         kernels
             .iter()
             .map(|k| {
-                let mut c: Vec<Complex> = buf
-                    .iter()
-                    .zip(k)
-                    .map(|(&(re, im), &kk)| (re * kk, im * kk))
-                    .collect();
+                let mut c: Vec<Complex> = buf.iter().zip(k).map(|(&c, &kk)| c * kk).collect();
                 fft_2d(&mut c, px, py, true);
                 let mut ra = vec![0.0; n];
                 let mut rb = vec![0.0; n];
                 for y in 0..ny {
                     for x in 0..nx {
-                        ra[y * nx + x] = c[y * px + x].0;
-                        rb[y * nx + x] = c[y * px + x].1;
+                        ra[y * nx + x] = c[y * px + x].re;
+                        rb[y * nx + x] = c[y * px + x].im;
                     }
                 }
                 (ra, rb)

@@ -400,13 +400,19 @@ impl PixelContext {
                     background.reflectance_at(texel, &mut self.bg)
                 }
             };
-            for b in 0..nb {
-                let adj = if has_bg {
-                    background.adjacency_radiance(scene, b, self.bg[b])
-                } else {
-                    a.t_up_diffuse[b] * self.surface[b]
-                };
-                self.pixel[b] = a.path_radiance[b] + a.t_up_direct[b] * self.surface[b] + adj;
+            if has_bg {
+                for b in 0..nb {
+                    let adj = background.adjacency_radiance(scene, b, self.bg[b]);
+                    self.pixel[b] = a.path_radiance[b] + a.t_up_direct[b] * self.surface[b] + adj;
+                }
+            } else {
+                crate::spectrum::ground_to_sensor(
+                    &mut self.pixel,
+                    &a.path_radiance,
+                    &a.t_up_direct,
+                    &a.t_up_diffuse,
+                    &self.surface,
+                );
             }
             if has_bg {
                 aux_sum[4] = crate::spectrum::mean(&self.bg);

@@ -1,17 +1,95 @@
 //! Band-vector arithmetic. A spectrum is a plain `[f64]` with one value per sensor band; geometry never
 //! depends on wavelength, so a path carries the whole vector and every vertex costs one pass over it.
+//!
+//! The hot kernels are contiguous f64 loops the compiler vectorises; on x86-64 each is also compiled for
+//! AVX2 (4 doubles per instruction instead of SSE2's 2) and picked at run time. Only separate multiplies
+//! and adds are used (no FMA), so both versions give bit-identical results.
+
+/// Compile `$generic` once more with AVX2 enabled and call that version when the CPU has it.
+macro_rules! avx2_dispatch {
+    ($name:ident, $generic:ident, ($($arg:ident : $ty:ty),*)) => {
+        #[inline]
+        pub fn $name($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2($($arg: $ty),*) {
+                    $generic($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2 (checked just above).
+                    return unsafe { avx2($($arg),*) };
+                }
+            }
+            $generic($($arg),*)
+        }
+    };
+}
+
+avx2_dispatch!(mul_assign, mul_assign_generic, (dst: &mut [f64], a: &[f64]));
+avx2_dispatch!(add_scaled, add_scaled_generic, (acc: &mut [f64], w: f64, a: &[f64]));
+avx2_dispatch!(
+    add_reflected,
+    add_reflected_generic,
+    (
+        acc: &mut [f64],
+        throughput: Option<&[f64]>,
+        rho: &[f64],
+        lobe: LobeWeights,
+        emitted: &[f64],
+        w: f64
+    )
+);
+avx2_dispatch!(
+    update_throughput,
+    update_throughput_generic,
+    (t: &mut [f64], first: bool, rho: &[f64], lobe: LobeWeights)
+);
+
+avx2_dispatch!(
+    ground_to_sensor,
+    ground_to_sensor_generic,
+    (
+        pixel: &mut [f64],
+        path_radiance: &[f64],
+        t_direct: &[f64],
+        t_diffuse: &[f64],
+        surface: &[f64]
+    )
+);
+
+/// `L[b] = Lp[b] + τdir[b]·Ls[b] + τdif[b]·Ls[b]`: the at-sensor radiance of a pixel without adjacency
+/// (eq. 11 in the renderer's form: the surface-leaving radiance reaches the sensor directly and diffusely).
+#[inline(always)]
+fn ground_to_sensor_generic(
+    pixel: &mut [f64],
+    path_radiance: &[f64],
+    t_direct: &[f64],
+    t_diffuse: &[f64],
+    surface: &[f64],
+) {
+    for ((((p, &lp), &td), &tf), &ls) in pixel
+        .iter_mut()
+        .zip(path_radiance)
+        .zip(t_direct)
+        .zip(t_diffuse)
+        .zip(surface)
+    {
+        *p = lp + td * ls + tf * ls;
+    }
+}
 
 /// `dst[b] *= a[b]`.
-#[inline]
-pub fn mul_assign(dst: &mut [f64], a: &[f64]) {
+#[inline(always)]
+fn mul_assign_generic(dst: &mut [f64], a: &[f64]) {
     for (d, &x) in dst.iter_mut().zip(a) {
         *d *= x;
     }
 }
 
 /// `acc[b] += w · a[b]`.
-#[inline]
-pub fn add_scaled(acc: &mut [f64], w: f64, a: &[f64]) {
+#[inline(always)]
+fn add_scaled_generic(acc: &mut [f64], w: f64, a: &[f64]) {
     for (s, &x) in acc.iter_mut().zip(a) {
         *s += w * x;
     }
@@ -61,8 +139,8 @@ impl LobeWeights {
 }
 
 /// `acc[b] += w · T[b] · (d ρ[b] + s) · e[b]`, with T = 1 when `throughput` is `None`.
-#[inline]
-pub fn add_reflected(
+#[inline(always)]
+fn add_reflected_generic(
     acc: &mut [f64],
     throughput: Option<&[f64]>,
     rho: &[f64],
@@ -86,8 +164,8 @@ pub fn add_reflected(
 }
 
 /// `T[b] ← T[b] · (d ρ[b] + s)`, starting from T = 1 when `first` is true.
-#[inline]
-pub fn update_throughput(t: &mut [f64], first: bool, rho: &[f64], lobe: LobeWeights) {
+#[inline(always)]
+fn update_throughput_generic(t: &mut [f64], first: bool, rho: &[f64], lobe: LobeWeights) {
     let (d, s) = (lobe.diffuse, lobe.specular);
     if first {
         for (tt, &r) in t.iter_mut().zip(rho) {

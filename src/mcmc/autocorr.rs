@@ -39,41 +39,6 @@ fn next_pow_two(n: usize) -> usize {
     n.max(1).next_power_of_two()
 }
 
-/// In-place iterative radix-2 complex FFT (`re`, `im` of power-of-two length); `inverse` omits the 1/n.
-fn fft(re: &mut [f64], im: &mut [f64], inverse: bool) {
-    let n = re.len();
-    let mut j = 0;
-    for i in 1..n {
-        let mut bit = n >> 1;
-        while j & bit != 0 {
-            j ^= bit;
-            bit >>= 1;
-        }
-        j |= bit;
-        if i < j {
-            re.swap(i, j);
-            im.swap(i, j);
-        }
-    }
-    let sign = if inverse { 1.0 } else { -1.0 };
-    let mut len = 2;
-    while len <= n {
-        let ang = sign * 2.0 * std::f64::consts::PI / len as f64;
-        for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let (s, c) = (ang * k as f64).sin_cos();
-                let (a, b) = (start + k, start + k + len / 2);
-                let (tr, ti) = (re[b] * c - im[b] * s, re[b] * s + im[b] * c);
-                re[b] = re[a] - tr;
-                im[b] = im[a] - ti;
-                re[a] += tr;
-                im[a] += ti;
-            }
-        }
-        len <<= 1;
-    }
-}
-
 /// Normalised autocorrelation function ρ(t), t = 0..n−1, of a series (emcee's `function_1d`):
 /// `ρ(t) = Σ_{i<n−t} (x_i − x̄)(x_{i+t} − x̄) / Σ_i (x_i − x̄)²`. `None` when the series is constant.
 pub fn autocorr_function(x: &[f64]) -> Option<Vec<f64>> {
@@ -83,22 +48,24 @@ pub fn autocorr_function(x: &[f64]) -> Option<Vec<f64>> {
     }
     let mean = x.iter().sum::<f64>() / n as f64;
     let m = 2 * next_pow_two(n);
-    let mut re = vec![0.0; m];
-    let mut im = vec![0.0; m];
-    for (r, &v) in re.iter_mut().zip(x) {
-        *r = v - mean;
+    // Zero-padded FFT → power spectrum → inverse FFT (Wiener–Khinchin), with rustfft as emcee uses
+    // numpy's FFT; the unnormalised inverse is fine because ρ is divided by its lag-0 value.
+    use rustfft::num_complex::Complex64;
+    let mut planner = rustfft::FftPlanner::<f64>::new();
+    let mut buf = vec![Complex64::new(0.0, 0.0); m];
+    for (c, &v) in buf.iter_mut().zip(x) {
+        c.re = v - mean;
     }
-    fft(&mut re, &mut im, false);
-    for (r, i) in re.iter_mut().zip(im.iter_mut()) {
-        *r = *r * *r + *i * *i;
-        *i = 0.0;
+    planner.plan_fft_forward(m).process(&mut buf);
+    for c in buf.iter_mut() {
+        *c = Complex64::new(c.norm_sqr(), 0.0);
     }
-    fft(&mut re, &mut im, true);
-    let f0 = re[0];
+    planner.plan_fft_inverse(m).process(&mut buf);
+    let f0 = buf[0].re;
     if !(f0 > 0.0) || !f0.is_finite() {
         return None;
     }
-    Some(re[..n].iter().map(|v| v / f0).collect())
+    Some(buf[..n].iter().map(|v| v.re / f0).collect())
 }
 
 /// Sokal's automatic window: the first `M` with `M ≥ c τ(M)`, or the last index if none.
