@@ -26,3 +26,23 @@ def test_bench_emcee_samples_the_given_gaussian(tmp_path):
         for m, mu, s in zip(run["mean"], spec["mean"], sd):
             assert abs(m - mu) < 5 * s / np.sqrt(n_eff), (run["vectorize"], m, mu)
         assert 0.5 < run["acceptance"] < 0.8
+
+
+def test_bench_emcee_panel_mode_calls_the_bindings_identically(tmp_path):
+    """The panel-posterior mode samples the scenario's log-posterior through the chimes bindings: the
+    per-walker (`log_posterior`) and the batched (`log_posterior_batch`) runs share the random state, so
+    their chains -- and means -- must be identical if both calls evaluate the same function."""
+    from conftest import FITS, import_chimes
+
+    import_chimes()
+    spec = {"scenario": str(FITS / "selene" / "fit.toml"), "walkers": 8, "steps": 150, "seed": 2,
+            "start_frac": 1e-3}
+    p = tmp_path / "spec.json"
+    p.write_text(json.dumps(spec))
+    out = subprocess.run([sys.executable, str(HERE / "bench_emcee.py"), str(p)],
+                         capture_output=True, text=True, check=True)
+    plain, batched = json.loads(out.stdout)["runs"]
+    assert not plain["vectorize"] and batched["vectorize"]
+    np.testing.assert_allclose(plain["mean"], batched["mean"], rtol=1e-12)
+    assert plain["acceptance"] == batched["acceptance"]
+    assert 0.02 < plain["acceptance"] < 0.95

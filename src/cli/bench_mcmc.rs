@@ -30,9 +30,13 @@ pub struct Args {
     /// Fit scenario whose panel posterior is sampled (flat priors on its bounds).
     #[arg(long, default_value = "fits/selene/fit.toml")]
     pub scenario: PathBuf,
-    /// Panel-model evaluations of the panel-posterior runs (goal: 10^5 in < 60 s on 2 cores).
+    /// Panel-model evaluations of the panel-posterior runs on the LUT (goal: 10^5 in < 60 s on 2 cores).
     #[arg(long, default_value_t = 100_000)]
     pub panel_evaluations: usize,
+    /// Evaluations of the runs on the direct embedded model (each solves the radiative transfer of all
+    /// wavelengths, ~10–20 ms), for chimes with all threads and with one, and for emcee.
+    #[arg(long, default_value_t = 2_000)]
+    pub direct_evaluations: usize,
 }
 
 /// One timed row of the table.
@@ -66,7 +70,7 @@ impl Row {
         let tau = self.tau_max.map_or("-".to_string(), |t| format!("{t:.1}"));
         let cpu = self.cpu_s.map_or("-".to_string(), |c| format!("{c:.2}"));
         println!(
-            "{:<52} {:>9.0} {:>9.3} {:>8} {:>12.0} {:>7.3} {:>7} {:>10} {:>8}",
+            "{:<62} {:>9.0} {:>9.3} {:>8} {:>12.0} {:>7.3} {:>7} {:>10} {:>8}",
             self.what, self.evaluations, self.wall_s, cpu, rate, self.acceptance, tau, ess, ratio
         );
     }
@@ -74,7 +78,7 @@ impl Row {
 
 fn header() {
     println!(
-        "{:<52} {:>9} {:>9} {:>8} {:>12} {:>7} {:>7} {:>10} {:>8}",
+        "{:<62} {:>9} {:>9} {:>8} {:>12} {:>7} {:>7} {:>10} {:>8}",
         "run", "evals", "wall_s", "cpu_s", "samples/s", "accept", "tau", "ESS/s", "vs emcee"
     );
 }
@@ -138,13 +142,11 @@ fn python_interpreter(arg: &Option<PathBuf>) -> PathBuf {
     }
 }
 
-/// Run notebooks/bench_emcee.py on the same 5-D Gaussian; rows for its plain and vectorised runs.
-fn emcee_rows(args: &Args) -> anyhow::Result<Vec<Row>> {
-    let target = gaussian_5d();
-    let spec = serde_json::json!({
-        "mean": target.mean, "cov": target.cov, "walkers": args.walkers, "steps": args.steps,
-        "seed": 1, "start": vec![0.0; 5], "start_sd": 0.1,
-    });
+/// Run notebooks/bench_emcee.py on `spec` (see its doc string); emcee's version and its timed runs.
+fn emcee_script(
+    args: &Args,
+    spec: &serde_json::Value,
+) -> anyhow::Result<(String, Vec<serde_json::Value>)> {
     let dir = tempfile_dir()?;
     let spec_path = dir.join("spec.json");
     std::fs::write(&spec_path, spec.to_string())
@@ -177,19 +179,29 @@ fn emcee_rows(args: &Args) -> anyhow::Result<Vec<Row>> {
     let version = v["emcee_version"].as_str().unwrap_or("?").to_string();
     let runs = v["runs"]
         .as_array()
-        .context("bench_emcee.py output has no runs")?;
-    Ok(runs
-        .iter()
+        .context("bench_emcee.py output has no runs")?
+        .clone();
+    Ok((version, runs))
+}
+
+/// Table rows of emcee's runs on `what` (`evaluations` log-probability calls each).
+fn emcee_table_rows(
+    version: &str,
+    what: &str,
+    evaluations: usize,
+    runs: &[serde_json::Value],
+) -> Vec<Row> {
+    runs.iter()
         .map(|r| Row {
             what: format!(
-                "emcee {version} 5-D Gaussian{}",
+                "emcee {version} {what}{}",
                 if r["vectorize"].as_bool() == Some(true) {
                     ", vectorize=True"
                 } else {
                     ""
                 }
             ),
-            evaluations: (args.walkers * args.steps) as f64,
+            evaluations: evaluations as f64,
             wall_s: r["wall_s"].as_f64().unwrap_or(f64::NAN),
             cpu_s: r["cpu_s"].as_f64(),
             acceptance: r["acceptance"].as_f64().unwrap_or(f64::NAN),
@@ -197,7 +209,50 @@ fn emcee_rows(args: &Args) -> anyhow::Result<Vec<Row>> {
                 .as_array()
                 .and_then(|t| t.iter().filter_map(|x| x.as_f64()).reduce(f64::max)),
         })
-        .collect())
+        .collect()
+}
+
+/// emcee on the same 5-D Gaussian; rows for its plain and vectorised runs.
+fn emcee_rows(args: &Args) -> anyhow::Result<Vec<Row>> {
+    let target = gaussian_5d();
+    let spec = serde_json::json!({
+        "mean": target.mean, "cov": target.cov, "walkers": args.walkers, "steps": args.steps,
+        "seed": 1, "start": vec![0.0; 5], "start_sd": 0.1,
+    });
+    let (version, runs) = emcee_script(args, &spec)?;
+    Ok(emcee_table_rows(
+        &version,
+        "5-D Gaussian",
+        args.walkers * args.steps,
+        &runs,
+    ))
+}
+
+/// emcee on the scenario's panel posterior through the chimes Python bindings (same start ball as
+/// `panel_row`), on the LUT when the scenario has one, else on the direct model.
+fn emcee_panel_rows(args: &Args, lut: bool) -> anyhow::Result<Vec<Row>> {
+    let evaluations = if lut {
+        args.panel_evaluations
+    } else {
+        args.direct_evaluations
+    };
+    let steps = (evaluations / args.walkers).max(2);
+    let spec = serde_json::json!({
+        "scenario": args.scenario, "no_lut": !lut, "walkers": args.walkers, "steps": steps,
+        "seed": 1, "start_frac": 1e-3,
+    });
+    let (version, runs) = emcee_script(args, &spec)?;
+    let what = if lut {
+        "panel posterior, LUT (bindings)"
+    } else {
+        "panel posterior, direct (bindings)"
+    };
+    Ok(emcee_table_rows(
+        &version,
+        what,
+        args.walkers * steps,
+        &runs,
+    ))
 }
 
 fn tempfile_dir() -> anyhow::Result<PathBuf> {
@@ -237,12 +292,43 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     println!();
     println!(
-        "panel posterior of {} (emcee on it needs the Python bindings of issue 7):",
+        "panel posterior of {} (emcee calls the same log-posterior through the chimes Python bindings):",
         args.scenario.display()
     );
+    let rows = panel_rows(&args, threads)?;
+    let has_lut = rows.len() > 1 && rows[0].what.contains("LUT");
+    let mut emcee_panel = Vec::new();
+    if !args.no_python {
+        for lut in [true, false] {
+            if lut && !has_lut {
+                continue;
+            }
+            match emcee_panel_rows(&args, lut) {
+                Ok(r) => emcee_panel.extend(r),
+                Err(e) => {
+                    println!(
+                        "(emcee panel comparison skipped: {e:#}; build the bindings with `pip install ./crates/py`)"
+                    );
+                    break;
+                }
+            }
+        }
+    }
     header();
-    for r in panel_rows(&args, threads)? {
-        r.print(None);
+    // ratios against emcee's plain run on the same model (LUT rows vs LUT, direct vs direct)
+    let base = |lut: bool| {
+        emcee_panel
+            .iter()
+            .find(|r| {
+                r.what.contains(if lut { "LUT" } else { "direct" }) && !r.what.contains("vectorize")
+            })
+            .map(|r| r.evaluations / r.wall_s)
+    };
+    for r in &emcee_panel {
+        r.print(base(r.what.contains("LUT")));
+    }
+    for r in &rows {
+        r.print(base(r.what.contains("LUT")));
     }
     Ok(())
 }
@@ -295,16 +381,16 @@ fn panel_rows(args: &Args, threads: usize) -> anyhow::Result<Vec<Row>> {
     rows.push(panel_row(
         "direct model",
         direct,
-        args.panel_evaluations,
+        args.direct_evaluations,
         args.walkers,
         threads,
     )?);
     if threads > 1 {
-        // the 1-thread baseline on a tenth of the evaluations, for the parallel speed-up
+        // the 1-thread baseline, for the parallel speed-up
         rows.push(panel_row(
             "direct model",
             direct,
-            args.panel_evaluations / 10,
+            args.direct_evaluations,
             args.walkers,
             1,
         )?);
