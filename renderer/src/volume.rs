@@ -6,6 +6,16 @@
 //! the ground stays that of the 1-D model). Path radiance, diffuse transmittance and the adjacency effect
 //! all come out of the scattering — nothing of eqs. 11–23 is used — so it checks the fast models.
 //!
+//! What is modelled where: the sensor looks down, so all path radiance comes from the column between the
+//! ground and the sensor, which this mode scatters explicitly (orders up to `max_scatter_orders`); the 1-D
+//! model supplies only the illumination entering the column — the solar beam at its top and, as the sky at
+//! its top, the model's *ground-level* sky dome — and the irradiance of the ground. The column's optics
+//! (`chimes::scene::atmosphere::slab`) hold the part of a cloud below the sensor with its Mie ω and g (a
+//! cloud inside the column treated with the aerosol/Rayleigh g once made this mode ~26 % too bright at
+//! 414 nm). Expected agreement on a flat homogeneous ground with eq. 11: within ~2–3 % (bright in the blue:
+//! the ground-level sky used at the column top already contains the column's own diffuse light), tested in
+//! `tests/render_volumetric_flat.rs`; the estimate is unbiased in spp (error ∝ 1/√spp).
+//!
 //! Spectral free-flight: one distance is sampled per event with a reference extinction σ̄ (band mean) and
 //! every band is weighted by σ_s,b e^{−σ_t,b t} / (σ̄ e^{−σ̄ t}) (or e^{−σ_t,b d}/e^{−σ̄ d} when passing through).
 use crate::RenderError;

@@ -100,10 +100,41 @@ pub fn render_atmosphere(atm: &AtmosphereSpectrum, bands: &BandSet) -> Result<Re
     })
 }
 
-/// The air between the ground and the sensor as a homogeneous slab of `column_m` metres: extinction from
-/// the direct upward transmittance (gas included), the scattering part split between Rayleigh (g = 0,
-/// ω = 1) and aerosol (`aerosol_ssa`, `aerosol_g`) in the ratio of their column optical depths, and the
-/// solar beam at the slab top = beam at the ground / e^{−τ/μs}.
+/// A liquid-water cloud and the fraction of its optical depth that lies in the air column below the
+/// sensor (eq. 25 cloud of the atmosphere model, section 2.2).
+#[derive(Debug, Clone)]
+pub struct ColumnCloud {
+    pub section: crate::atmosphere::config::CloudSection,
+    /// Fraction of the cloud's geometric thickness below the sensor altitude (0..1).
+    pub fraction_below_sensor: f64,
+}
+
+impl ColumnCloud {
+    /// The cloud of `cfg` as seen by the column between the ground and the sensor (None without a cloud).
+    pub fn from_config(cfg: &crate::atmosphere::AtmosphereConfig) -> Option<Self> {
+        let c = cfg.cloud.as_ref()?;
+        let h = cfg.geometry.sensor_altitude_km;
+        let top = c.base_km + c.thickness_km;
+        let f = if c.thickness_km > 0.0 {
+            ((h - c.base_km) / c.thickness_km).clamp(0.0, 1.0)
+        } else if top <= h {
+            1.0
+        } else {
+            0.0
+        };
+        Some(Self {
+            section: c.clone(),
+            fraction_below_sensor: f,
+        })
+    }
+}
+
+/// The air between the ground and the sensor as a homogeneous slab of `column_m` metres (paper section
+/// 5.2): extinction from the direct upward transmittance (gas included); the scattering optical depth of the
+/// column (from the gas-free direct transmittance) holds the part of the cloud below the sensor (Mie ω, g of
+/// its droplets, eq. 25) and the rest is split between Rayleigh (g = 0, ω = 1) and aerosol (`aerosol_ssa`,
+/// `aerosol_g`) in the ratio of their column optical depths; the solar beam at the slab top = beam at the
+/// ground / e^{−τ/μs}.
 pub fn slab(
     atm: &AtmosphereSpectrum,
     bands: &BandSet,
@@ -111,6 +142,7 @@ pub fn slab(
     column_m: f64,
     aerosol_ssa: f64,
     aerosol_g: f64,
+    cloud: Option<&ColumnCloud>,
 ) -> Result<SlabInput> {
     if !(column_m > 0.0) {
         return Err(ChimesError::invalid(
@@ -122,6 +154,14 @@ pub fn slab(
     let t_scat = m.apply_vec(&atm.t_dir_up)?;
     let tau_r = m.apply_vec(&atm.tau_rayleigh)?;
     let tau_a = m.apply_vec(&atm.tau_aerosol)?;
+    let centres = bands.centres_nm();
+    let cloud_optics = cloud
+        .filter(|c| c.fraction_below_sensor > 0.0)
+        .map(|c| {
+            let o = crate::atmosphere::cloud::CloudOptics::new(c.section.effective_radius_um);
+            let at: Vec<_> = centres.iter().map(|&l| o.at(&c.section, l)).collect();
+            (c.fraction_below_sensor, at)
+        });
     let nb = r.path.bands();
     let mu_v = atm.mu_view.max(1e-3);
     let mut ext = Vec::with_capacity(nb);
@@ -131,19 +171,26 @@ pub fn slab(
     for b in 0..nb {
         let tau_ext = -(r.path.t_up_direct[b].max(1e-12)).ln() * mu_v;
         let tau_sc_all = -(t_scat[b].max(1e-12)).ln() * mu_v;
-        let (tr, ta) = (tau_r[b].max(0.0), tau_a[b].max(0.0));
-        let scat_frac = if tr + ta > 0.0 {
-            (tr + aerosol_ssa * ta) / (tr + ta)
-        } else {
-            1.0
+        // The cloud's share of the column (capped by the column's scattering-particle optical depth).
+        let (tau_c, w_c, g_c) = match &cloud_optics {
+            Some((f, at)) => ((f * at[b].tau).min(tau_sc_all), at[b].ssa, at[b].g),
+            None => (0.0, 1.0, 0.0),
         };
+        let rest = (tau_sc_all - tau_c).max(0.0);
+        let (tr, ta) = (tau_r[b].max(0.0), tau_a[b].max(0.0));
+        let (tr_col, ta_col) = if tr + ta > 0.0 {
+            (rest * tr / (tr + ta), rest * ta / (tr + ta))
+        } else {
+            (rest, 0.0)
+        };
+        let scat = tr_col + aerosol_ssa * ta_col + w_c * tau_c;
         let w = if tau_ext > 0.0 {
-            (tau_sc_all * scat_frac / tau_ext).clamp(0.0, 1.0)
+            (scat / tau_ext).clamp(0.0, 1.0)
         } else {
             0.0
         };
-        let gg = if tr + aerosol_ssa * ta > 0.0 {
-            aerosol_g * aerosol_ssa * ta / (tr + aerosol_ssa * ta)
+        let gg = if scat > 0.0 {
+            (aerosol_g * aerosol_ssa * ta_col + g_c * w_c * tau_c) / scat
         } else {
             0.0
         };

@@ -1,5 +1,7 @@
 //! From a scene file to a ready [`chimes_renderer::Scene`] and its render settings.
-use super::atmosphere::{RenderAtmosphere, read_atmosphere_table, render_atmosphere, slab};
+use super::atmosphere::{
+    ColumnCloud, RenderAtmosphere, read_atmosphere_table, render_atmosphere, slab,
+};
 use super::config::SceneConfig;
 use super::grid::read_grid;
 use super::materials::{library_materials, reflectance_cube_texture};
@@ -68,6 +70,7 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
     // Atmosphere and sun.
     let a = &config.atmosphere;
     let mut model_sky = None;
+    let mut column_cloud = None;
     let (atm, sun_zenith, sun_azimuth) = match (&a.table, &a.config) {
         (Some(t), None) => {
             let (Some(z), Some(az)) = (a.sun_zenith_deg, a.sun_azimuth_deg) else {
@@ -86,6 +89,7 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
             let cfg = AtmosphereConfig::from_file(resolve(base, c))?;
             let (z, az) = cfg.solar_angles_deg()?;
             let model = AtmosphereModel::new(&cfg)?;
+            column_cloud = ColumnCloud::from_config(&cfg);
             let spectrum = model.compute(&cfg)?;
             if super::sky::wants_model_dome(&config.sky, true)? {
                 model_sky = Some(super::sky::band_sky_dome(
@@ -287,6 +291,7 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
             t.sensor_altitude_m - mean_h,
             a.aerosol_ssa,
             a.aerosol_g,
+            column_cloud.as_ref(),
         )?),
         _ => None,
     };
