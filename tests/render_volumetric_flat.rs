@@ -138,6 +138,9 @@ fn flat_ground_agrees_with_eq11_in_every_adjacency_mode() {
             (a - c).abs() < 4.0 * (sa * sa + sc * sc).sqrt(),
             "band {b}: 4 spp {a} ± {sa} vs 64 spp {c} ± {sc}"
         );
-        assert!(sc < 0.6 * sa, "band {b}: error does not shrink with spp ({sa} → {sc})");
+        assert!(
+            sc < 0.6 * sa,
+            "band {b}: error does not shrink with spp ({sa} → {sc})"
+        );
     }
 }

@@ -155,13 +155,11 @@ pub fn slab(
     let tau_r = m.apply_vec(&atm.tau_rayleigh)?;
     let tau_a = m.apply_vec(&atm.tau_aerosol)?;
     let centres = bands.centres_nm();
-    let cloud_optics = cloud
-        .filter(|c| c.fraction_below_sensor > 0.0)
-        .map(|c| {
-            let o = crate::atmosphere::cloud::CloudOptics::new(c.section.effective_radius_um);
-            let at: Vec<_> = centres.iter().map(|&l| o.at(&c.section, l)).collect();
-            (c.fraction_below_sensor, at)
-        });
+    let cloud_optics = cloud.filter(|c| c.fraction_below_sensor > 0.0).map(|c| {
+        let o = crate::atmosphere::cloud::CloudOptics::new(c.section.effective_radius_um);
+        let at: Vec<_> = centres.iter().map(|&l| o.at(&c.section, l)).collect();
+        (c.fraction_below_sensor, at)
+    });
     let nb = r.path.bands();
     let mu_v = atm.mu_view.max(1e-3);
     let mut ext = Vec::with_capacity(nb);
