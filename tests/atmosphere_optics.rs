@@ -166,3 +166,60 @@ fn gas_band_model_vs_6s_vertical() {
     // 6S multiplies band means while we correlate the gases sample by sample
     assert!(worst < 0.07, "{worst}");
 }
+
+/// The aerosol phase function used by the solver (Legendre series of the 6S model, 1000 moments) against
+/// 6SV1.1's own printed aerosol phase function (luts/aerosol_6s_phase.csv) at side and back angles, where the
+/// path radiance of a downward-looking sensor is made, and its normalisation (χ0 = 1, 0 < g < 1).
+#[test]
+fn aerosol_phase_series_reproduces_6s_phase_function() {
+    use chimes::atmosphere::aerosol::AerosolOptics;
+    use chimes::atmosphere::config::AerosolSection;
+    let t = Table::parse("phase", include_str!("../luts/aerosol_6s_phase.csv")).unwrap();
+    let (cw, ca, cp) = (
+        t.col("wavelength_nm").unwrap(),
+        t.col("scattering_angle_deg").unwrap(),
+        t.col("phase_function_i").unwrap(),
+    );
+    let (mut worst, mut at) = (0.0f64, String::new());
+    for (name, model) in [
+        ("continental", AerosolModel::Continental),
+        ("maritime", AerosolModel::Maritime),
+        ("urban", AerosolModel::Urban),
+    ] {
+        let section = AerosolSection {
+            model,
+            aot550: 0.2,
+            ..Default::default()
+        };
+        let optics = AerosolOptics::new(&section);
+        for l in [400.0, 550.0, 1000.0, 2200.0] {
+            let chi = optics.moments(l, 1000).unwrap();
+            assert!(
+                (chi[0] - 1.0).abs() < 1e-9 && chi[1] > 0.3 && chi[1] < 0.95,
+                "{name} {l}: chi0 {} g {}",
+                chi[0],
+                chi[1]
+            );
+            for (r, k) in t.rows.iter().zip(&t.keys) {
+                if k != name || r[cw] != l || r[ca] < 20.0 {
+                    continue;
+                }
+                let mu = r[ca].to_radians().cos();
+                let (mut p0, mut p1) = (1.0, mu);
+                let mut p = chi[0] + 3.0 * chi[1] * mu;
+                for (k, c) in chi.iter().enumerate().skip(2) {
+                    let p2 = ((2 * k - 1) as f64 * mu * p1 - (k - 1) as f64 * p0) / k as f64;
+                    p += (2 * k + 1) as f64 * c * p2;
+                    (p0, p1) = (p1, p2);
+                }
+                let e = (p / r[cp] - 1.0).abs();
+                if e > worst {
+                    worst = e;
+                    at = format!("{name} {l} nm {} deg", r[ca]);
+                }
+            }
+        }
+    }
+    println!("aerosol phase series vs 6S at 20–180°: worst relative error {worst:.4} ({at})");
+    assert!(worst < 0.04, "worst {worst} at {at}");
+}

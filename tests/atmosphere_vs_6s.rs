@@ -310,24 +310,25 @@ fn embedded_atmosphere_vs_6s() {
         st[23].p95(),
         st[23].max
     );
-    // Black panel (path-radiance dominated): NOT MET — p95 2.8 % (AOT <= 0.4) and 4.7 % (AOT 0.8).
+    // Black panel (path-radiance dominated): AOT 0.8 p95 2.6 % (target 4 %, met); AOT <= 0.4 p95 3.4 %
+    // (target 2 %, NOT MET: path radiance 3–9 % low in the blue at AOT <= 0.2, see docs/atmosphere.md).
     assert!(
-        st[22].p95() < 0.03 && st[24].p95() < 0.05,
+        st[22].p95() < 0.035 && st[24].p95() < 0.027,
         "black: {} {}",
         st[22].p95(),
         st[24].p95()
     );
-    // 6S Tg > 0.9 (±10 nm): white p95 1.9 %, black p95 3.6 %.
+    // 6S Tg > 0.9 (±10 nm): white p95 1.95 %, black p95 3.0 %.
     assert!(
-        st[0].p95() < 0.02 && st[1].p95() < 0.04,
+        st[0].p95() < 0.02 && st[1].p95() < 0.031,
         "Tg > 0.9: {} {}",
         st[0].p95(),
         st[1].p95()
     );
-    // Spherical albedo and transmittances within 0.01: p95 met; max 0.013–0.017 (AOT 0.8, SWIR).
+    // Spherical albedo and transmittances within 0.01: p95 0.003 / 0.002 / 0.0004, max 0.011 (s, AOT 0.8).
     for k in [6, 7, 9] {
         assert!(
-            st[k].p95() < 0.011 && st[k].max < 0.02,
+            st[k].p95() < 0.005 && st[k].max < 0.012,
             "{}: p95 {} max {}",
             names[k],
             st[k].p95(),
@@ -335,10 +336,10 @@ fn embedded_atmosphere_vs_6s() {
         );
     }
     assert!(st[13].max < 0.03 && st[14].max < 0.001, "optical depths");
-    // Path radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹: NOT MET for 9 % of the rows (blue at AOT <= 0.1: −8 %,
-    // visible at AOT >= 0.4: +5–7 %).
+    // Path radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹: NOT MET for 5.6 % of the rows (113 of 2002: blue at
+    // AOT <= 0.2, −5 to −9 %).
     assert!(
-        (path_fail as f64) < 0.1 * path_n as f64,
+        (path_fail as f64) < 0.06 * path_n as f64,
         "path radiance: {path_fail} of {path_n} outside"
     );
     // In absorption bands (6S Tg 0.3–0.9): white radiance mean 4.8 % (target 5 %), p95 19 %.

@@ -1,15 +1,18 @@
-//! Aerosol optical properties: the 6SV1.1 continental, maritime and urban models (spectral extinction relative to
-//! 550 nm and single-scattering albedo from `luts/data/aerosol_6sv11_models_rel550.csv`, 6S output) with an
-//! asymmetry parameter from Lorenz–Mie on the 6S basic components (WMO 1983 / 6S manual: lognormal dust-like
+//! Aerosol optical properties: the 6SV1.1 continental, maritime and urban models — spectral extinction relative
+//! to 550 nm and single-scattering albedo from `luts/data/aerosol_6sv11_models_rel550.csv`, and the phase
+//! function from `luts/aerosol_6s_phase.csv` (6S's own aerosol phase function, sampled at 2–180° and 19
+//! wavelengths, turned into Legendre moments; 6S mixes its components with wavelength-dependent refractive
+//! indices, which a constant-index Mie of the components missed by up to a factor 3 in the SWIR backscatter) —
+//! or a parametric type: Ångström law τ(λ) = τ550 (λ/550)^−α, constant ssa and Henyey–Greenstein g.
+//! [`mie_mixture`] keeps the Lorenz–Mie of the 6S basic components (WMO 1983 / 6S manual: lognormal dust-like
 //! rm 0.5 µm σ 2.99, water-soluble 0.005 µm σ 2.99, oceanic 0.3 µm σ 2.51, soot 0.0118 µm σ 2.0, mixed by
-//! volume), or a parametric type: Ångström law τ(λ) = τ550 (λ/550)^−α, constant ssa and Henyey–Greenstein g.
+//! volume, indices at 550 nm) as an independent check of the visible extinction.
 //! Vertical profile: exponential with scale height H above the ground, τ(z1, z2) = τ550·(e^−(z1−zg)/H − e^−(z2−zg)/H).
 use super::config::{AerosolModel, AerosolSection};
 use super::csv_table::{Table, interp};
-use super::mie::{
-    BulkOptics, average, average_with_phase, gauss_legendre, legendre_moments, lognormal_nodes,
-};
+use super::mie::{BulkOptics, average, gauss_legendre, legendre_moments, lognormal_nodes};
 use nalgebra::Complex;
+use std::f64::consts::PI;
 use std::sync::OnceLock;
 
 const AEROSOL_CSV: &str = include_str!("../../luts/data/aerosol_6sv11_models_rel550.csv");
@@ -87,94 +90,107 @@ pub fn mie_mixture(model: AerosolModel, lambda_nm: f64) -> Option<BulkOptics> {
 }
 
 /// Number of phase-function moments tabulated for the 6S models.
-pub const N_MOMENTS: usize = 160;
-/// Wavelengths (nm) of the Mie phase-moment table of the 6S models.
-const PHASE_NODES_NM: [f64; 8] = [350.0, 450.0, 550.0, 700.0, 900.0, 1250.0, 1750.0, 2600.0];
+pub const N_MOMENTS: usize = 1000;
 
-/// Legendre moments χ0..=χ160 of a 6S model's mixture phase function at λ, from Lorenz–Mie on the components
-/// (60 radii each, 400 Gauss–Legendre angles, phase shape capped at size parameter 60 so that the diffraction
-/// peak is resolved and the series converges; 160 moments reproduce the phase function in the side and back
-/// directions that the path radiance needs).
-pub fn mie_mixture_moments(model: AerosolModel, lambda_nm: f64) -> Option<Vec<f64>> {
-    let fr = volume_fractions(model)?;
-    let comps = [DUST, WATER_SOLUBLE, OCEANIC, SOOT];
-    let (mus, wts) = gauss_legendre(400);
-    let mut s11 = vec![0.0; mus.len()];
-    let mut csca = 0.0;
-    for (c, &f) in comps.iter().zip(&fr) {
-        if f <= 0.0 {
-            continue;
-        }
-        let ls = c.sigma.ln();
-        let mean_volume =
-            4.0 / 3.0 * std::f64::consts::PI * c.rm_um.powi(3) * (4.5 * ls * ls).exp();
-        let nodes = lognormal_nodes(
-            c.rm_um,
-            c.sigma,
-            (c.rm_um * (-4.5 * ls).exp()).max(1e-3),
-            (c.rm_um * (6.0 * ls).exp()).min(100.0),
-            60,
-        );
-        let (b, ph) = average_with_phase(
-            &nodes,
-            lambda_nm * 1e-3,
-            Complex::new(c.m.0, c.m.1),
-            &mus,
-            60.0,
-        );
-        let w = f / mean_volume;
-        csca += w * b.csca_um2;
-        for (a, v) in s11.iter_mut().zip(&ph) {
-            *a += w * v;
+const PHASE_6S_CSV: &str = include_str!("../../luts/aerosol_6s_phase.csv");
+
+/// Angle below which 6S's phase function is not sampled (deg): the rest of its normalisation is the
+/// diffraction peak (see [`moments_from_samples`]).
+const PHASE_MIN_ANGLE_DEG: f64 = 2.0;
+
+/// Legendre moments χ0..=χ`nmom` of a phase function sampled at scattering angles (deg, ascending) with 6S's
+/// normalisation (mean over the sphere = 1): log-linear in angle between samples; inside the unsampled forward
+/// cone Θ < Θc (the first sample) a smooth peak P(Θ) = Pc + (P0 − Pc)(1 − Θ/Θc)² carries the rest of the
+/// normalisation (the diffraction peak), so the function is continuous and its series converges at side angles.
+pub fn moments_from_samples(angles_deg: &[f64], phase: &[f64], nmom: usize) -> Vec<f64> {
+    let (mus, wts) = gauss_legendre(2 * nmom + 200);
+    let logp: Vec<f64> = phase.iter().map(|p| p.max(1e-12).ln()).collect();
+    let theta_c = angles_deg[0].to_radians();
+    let pc = phase[0];
+    let mut p: Vec<f64> = mus
+        .iter()
+        .map(|&mu| {
+            let th = mu.clamp(-1.0, 1.0).acos();
+            if th < theta_c {
+                0.0
+            } else {
+                interp(angles_deg, &logp, th.to_degrees()).exp()
+            }
+        })
+        .collect();
+    let outside = 0.5 * p.iter().zip(&wts).map(|(a, w)| a * w).sum::<f64>();
+    // ½∫cone [Pc + (P0 − Pc)(1 − Θ/Θc)²] sinΘ dΘ ≈ Θc²/4 · (Pc + (P0 − Pc)/6) = 1 − outside
+    let remainder = (1.0 - outside).max(0.0);
+    let p0 = (pc + 6.0 * (4.0 * remainder / (theta_c * theta_c) - pc)).max(pc);
+    for (v, &mu) in p.iter_mut().zip(&mus) {
+        let th = mu.clamp(-1.0, 1.0).acos();
+        if th < theta_c {
+            let u = 1.0 - th / theta_c;
+            *v = pc + (p0 - pc) * u * u;
         }
     }
-    Some(legendre_moments(&s11, &mus, &wts, csca, N_MOMENTS))
+    let norm = 0.5 * p.iter().zip(&wts).map(|(a, w)| a * w).sum::<f64>();
+    let v: Vec<f64> = p.iter().map(|a| a / norm).collect();
+    legendre_moments(&v, &mus, &wts, 4.0 * PI, nmom)
 }
 
-fn moment_table(model: AerosolModel) -> &'static [Vec<f64>] {
-    static T: [OnceLock<Vec<Vec<f64>>>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
-    let i = match model {
-        AerosolModel::Continental => 0,
-        AerosolModel::Maritime => 1,
-        _ => 2,
+/// 6S prints the phase function in a fixed-width field: forward values ≥ 100 overflow (`nan` or a truncated
+/// number). Keep only finite samples, and inside 10° only those that do not decrease towards the forward
+/// direction (the diffraction lobe is monotonic), scanning from 10° inwards.
+fn forward_lobe_filtered(samples: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = samples
+        .iter()
+        .copied()
+        .filter(|(a, p)| *a >= 10.0 && p.is_finite())
+        .collect();
+    let mut floor = out.first().map_or(0.0, |s| s.1);
+    let mut inner: Vec<(f64, f64)> = Vec::new();
+    for &(a, p) in samples.iter().rev().filter(|(a, _)| *a < 10.0) {
+        if p.is_finite() && p >= floor {
+            inner.push((a, p));
+            floor = p;
+        }
+    }
+    inner.reverse();
+    inner.extend(out.drain(..));
+    inner
+}
+
+/// Phase-function moments of the 6S models at 6S's sampled wavelengths: (wavelengths nm, moments), from
+/// `luts/aerosol_6s_phase.csv` (6SV1.1's own aerosol phase function, see `luts/README.md`).
+fn moment_table(model: AerosolModel) -> &'static (Vec<f64>, Vec<Vec<f64>>) {
+    static T: [OnceLock<(Vec<f64>, Vec<Vec<f64>>)>; 3] =
+        [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    let (i, name) = match model {
+        AerosolModel::Continental => (0, "continental"),
+        AerosolModel::Maritime => (1, "maritime"),
+        _ => (2, "urban"),
     };
     T[i].get_or_init(|| {
-        use rayon::prelude::*;
-        PHASE_NODES_NM
-            .par_iter()
-            .map(|&l| mie_mixture_moments(model, l).unwrap_or_default())
-            .collect()
+        let t = Table::parse("luts/aerosol_6s_phase.csv", PHASE_6S_CSV)
+            .expect("embedded 6S phase table is well formed");
+        let key = Some(name);
+        let wl = t.column("wavelength_nm", key).unwrap_or_default();
+        let ang = t.column("scattering_angle_deg", key).unwrap_or_default();
+        let ph = t.column("phase_function_i", key).unwrap_or_default();
+        let mut nodes: Vec<f64> = wl.clone();
+        nodes.dedup();
+        let moments = nodes
+            .iter()
+            .map(|&l| {
+                let mut s: Vec<(f64, f64)> = wl
+                    .iter()
+                    .zip(ang.iter().zip(&ph))
+                    .filter(|(w, (a, _))| **w == l && **a >= PHASE_MIN_ANGLE_DEG - 1e-9)
+                    .map(|(_, (a, p))| (*a, *p))
+                    .collect();
+                s.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let (a, p): (Vec<f64>, Vec<f64>) = forward_lobe_filtered(&s).into_iter().unzip();
+                moments_from_samples(&a, &p, N_MOMENTS)
+            })
+            .collect();
+        (nodes, moments)
     })
-}
-
-/// Wavelengths (nm) of the Mie asymmetry-parameter table of the 6S models.
-const G_NODES_NM: [f64; 13] = [
-    350.0, 400.0, 450.0, 550.0, 650.0, 800.0, 1000.0, 1250.0, 1500.0, 1750.0, 2000.0, 2250.0,
-    2600.0,
-];
-
-fn g_table(model: AerosolModel) -> &'static [f64] {
-    static T: OnceLock<Vec<Vec<f64>>> = OnceLock::new();
-    let all = T.get_or_init(|| {
-        [
-            AerosolModel::Continental,
-            AerosolModel::Maritime,
-            AerosolModel::Urban,
-        ]
-        .iter()
-        .map(|&m| {
-            G_NODES_NM
-                .iter()
-                .map(|&l| mie_mixture(m, l).map_or(0.0, |o| o.g))
-                .collect()
-        })
-        .collect()
-    });
-    match model {
-        AerosolModel::Continental => &all[0],
-        AerosolModel::Maritime => &all[1],
-        _ => &all[2],
-    }
 }
 
 struct SixsTable {
@@ -246,7 +262,10 @@ impl AerosolOptics {
                     _ => 2,
                 };
                 let (_, wl, rel, ssa) = &sixs_table().models[idx];
-                let g = interp(&G_NODES_NM.map(f64::ln), g_table(m), lambda_nm.ln());
+                let (nodes, mom) = moment_table(m);
+                let ln_nodes: Vec<f64> = nodes.iter().map(|v| v.ln()).collect();
+                let g1: Vec<f64> = mom.iter().map(|c| c[1]).collect();
+                let g = interp(&ln_nodes, &g1, lambda_nm.ln());
                 AerosolAt {
                     tau: s.aot550 * interp(wl, rel, lambda_nm),
                     ssa: interp(wl, ssa, lambda_nm),
@@ -256,15 +275,15 @@ impl AerosolOptics {
         }
     }
 
-    /// Phase-function moments χ0..=nmom at λ for the 6S models (Mie, interpolated in ln λ); `None` for the
-    /// parametric model (Henyey–Greenstein with g) and no aerosol. Beyond the 160 tabulated moments the HG
-    /// continuation g^k is used.
+    /// Phase-function moments χ0..=nmom at λ for the 6S models (6S's own phase function, interpolated in
+    /// ln λ); `None` for the parametric model (Henyey–Greenstein with g) and no aerosol. Beyond the
+    /// tabulated moments the HG continuation g^k is used.
     pub fn moments(&self, lambda_nm: f64, nmom: usize) -> Option<Vec<f64>> {
         let m = self.section.model;
         volume_fractions(m)?;
-        let t = moment_table(m);
+        let (nodes, t) = moment_table(m);
         let x = lambda_nm.ln();
-        let nodes = PHASE_NODES_NM.map(f64::ln);
+        let nodes: Vec<f64> = nodes.iter().map(|v| v.ln()).collect();
         let i = nodes.partition_point(|&v| v <= x).clamp(1, nodes.len() - 1) - 1;
         let w = ((x - nodes[i]) / (nodes[i + 1] - nodes[i])).clamp(0.0, 1.0);
         let g = self.at(lambda_nm).g;
