@@ -223,3 +223,22 @@ fn aerosol_phase_series_reproduces_6s_phase_function() {
     println!("aerosol phase series vs 6S at 20–180°: worst relative error {worst:.4} ({at})");
     assert!(worst < 0.04, "worst {worst} at {at}");
 }
+
+/// The cached droplet optics (Mie tables at log-spaced radius nodes, interpolated in ln r) against direct
+/// Lorenz–Mie at radii between the nodes: the cache must not change the physics by more than 0.1 %.
+#[test]
+fn cached_cloud_optics_match_direct_mie() {
+    use chimes::atmosphere::cloud::CloudOptics;
+    let mut worst = 0.0f64;
+    for r in [3.1, 8.33, 14.7] {
+        let (c, d) = (CloudOptics::new(r), CloudOptics::direct(r));
+        for (a, b) in c.table().iter().zip(d.table()) {
+            worst = worst
+                .max((a.qext / b.qext - 1.0).abs())
+                .max((a.ssa / b.ssa - 1.0).abs())
+                .max((a.g / b.g - 1.0).abs());
+        }
+    }
+    println!("cached vs direct droplet Mie: worst relative difference {worst:.2e}");
+    assert!(worst < 1e-3, "{worst}");
+}

@@ -90,9 +90,62 @@ pub struct CloudAt {
     pub g: f64,
 }
 
+/// Effective radii (µm) of the droplet-optics cache: [`RADIUS_NODES`] nodes log-spaced over the configuration
+/// range 2–40 µm (ratio 1.066 between neighbours).
+pub fn radius_node_um(j: usize) -> f64 {
+    2.0 * 20f64.powf(j as f64 / (RADIUS_NODES - 1) as f64)
+}
+/// Number of effective-radius nodes of the droplet-optics cache.
+pub const RADIUS_NODES: usize = 48;
+
+/// Mie tables at the radius nodes, each computed once per process on first use.
+fn node_table(j: usize) -> &'static [DropletOptics] {
+    static T: [OnceLock<Vec<DropletOptics>>; RADIUS_NODES] =
+        [const { OnceLock::new() }; RADIUS_NODES];
+    T[j].get_or_init(|| {
+        NODES_NM
+            .iter()
+            .map(|&l| droplet_optics(radius_node_um(j), VEFF, l))
+            .collect()
+    })
+}
+
 impl CloudOptics {
-    /// Droplet optics for effective radius r (µm).
+    /// Droplet optics for effective radius r (µm), from the process-wide cache: Mie tables at log-spaced radius
+    /// nodes (computed once each), interpolated linearly in ln r (the gamma-averaged optics vary smoothly with
+    /// r: within 0.1 % of the direct Mie, `tests/atmosphere_optics.rs`), so a fit or MCMC that moves r does not
+    /// rerun Mie. Radii outside 2–40 µm are computed directly.
     pub fn new(effective_radius_um: f64) -> Self {
+        let r = effective_radius_um;
+        let (lo, hi) = (radius_node_um(0), radius_node_um(RADIUS_NODES - 1));
+        if !(lo..=hi).contains(&r) {
+            return Self::direct(r);
+        }
+        let x = (r / lo).ln() / (hi / lo).ln() * (RADIUS_NODES - 1) as f64;
+        let j = (x.floor() as usize).min(RADIUS_NODES - 2);
+        let w = x - j as f64;
+        let (a, b) = (node_table(j), node_table(j + 1));
+        let table = if w < 1e-12 {
+            a.to_vec()
+        } else {
+            a.iter()
+                .zip(b)
+                .map(|(p, q)| DropletOptics {
+                    qext: p.qext * (1.0 - w) + q.qext * w,
+                    ssa: p.ssa * (1.0 - w) + q.ssa * w,
+                    g: p.g * (1.0 - w) + q.g * w,
+                    cext_um2: (p.cext_um2.ln() * (1.0 - w) + q.cext_um2.ln() * w).exp(),
+                })
+                .collect()
+        };
+        Self {
+            effective_radius_um: r,
+            table,
+        }
+    }
+
+    /// Droplet optics for effective radius r (µm) by direct Lorenz–Mie at every wavelength node (no cache).
+    pub fn direct(effective_radius_um: f64) -> Self {
         Self {
             effective_radius_um,
             table: NODES_NM
@@ -100,6 +153,11 @@ impl CloudOptics {
                 .map(|&l| droplet_optics(effective_radius_um, VEFF, l))
                 .collect(),
         }
+    }
+
+    /// The tabulated droplet optics at [`NODES_NM`].
+    pub fn table(&self) -> &[DropletOptics] {
+        &self.table
     }
 
     /// Optical depth, ssa and g of `cloud` at λ.

@@ -184,6 +184,11 @@ pub struct SpectralSection {
     pub step_nm: f64,
     /// Explicit wavelength list, nm (overrides start/end/step; bin width = `step_nm`).
     pub wavelengths_nm: Option<Vec<f64>>,
+    /// Sensor bands the output is convolved to (eq. 26): a preset name, a CSV band table, an ENVI header or
+    /// centres + FWHM ([`crate::bands::BandSpec`]); the model still computes on the grid above, which must
+    /// cover the bands. Relative paths are relative to the configuration file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bands: Option<crate::bands::BandSpec>,
 }
 
 impl Default for SpectralSection {
@@ -193,6 +198,7 @@ impl Default for SpectralSection {
             end_nm: 2500.0,
             step_nm: 1.0,
             wavelengths_nm: None,
+            bands: None,
         }
     }
 }
@@ -345,6 +351,7 @@ impl AtmosphereConfig {
                 end_nm: 2510.0,
                 step_nm: 1.0,
                 wavelengths_nm: None,
+                bands: None,
             },
             solver: SolverSection::default(),
         }

@@ -8,9 +8,12 @@
 //! * `t_dir_up + t_dif_up` is the ground→sensor scattering transmittance τ = τdir + τdif of eq. 11;
 //!   `t_gas_up` is the (effective) gas transmittance of the ground→sensor path.
 //! * `path_radiance_w_m2_sr_um` is Lp, the at-sensor radiance for a black ground.
+use crate::bands::BandSet;
 use crate::error::{ChimesError, Result};
+use crate::io::spectra_csv::SpectraTable;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::path::Path;
 
 /// All atmosphere quantities on one wavelength grid. Every vector has the length of `wavelength_nm`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -180,34 +183,118 @@ impl AtmosphereSpectrum {
 }
 
 impl AtmosphereSpectrum {
+    /// Build from the [`COLUMNS`] after `wavelength_nm`, in that order (the inverse of [`Self::columns`]).
+    pub fn from_columns(
+        wavelength_nm: Vec<f64>,
+        columns: Vec<Vec<f64>>,
+        mu_sun: f64,
+        mu_view: f64,
+    ) -> Result<Self> {
+        if columns.len() != COLUMNS.len() - 1 {
+            return Err(ChimesError::invalid(
+                "columns",
+                format!("{} given, {} expected", columns.len(), COLUMNS.len() - 1),
+            ));
+        }
+        let mut it = columns.into_iter();
+        let mut next = || it.next().unwrap_or_default();
+        Ok(Self {
+            wavelength_nm,
+            e_toa_w_m2_um: next(),
+            t_dir_down: next(),
+            t_dif_down: next(),
+            t_dir_up: next(),
+            t_dif_up: next(),
+            spherical_albedo: next(),
+            path_radiance_w_m2_sr_um: next(),
+            e_dir_ground_w_m2_um: next(),
+            e_dif_ground_w_m2_um: next(),
+            t_gas_down: next(),
+            t_gas_up: next(),
+            tau_rayleigh: next(),
+            tau_aerosol: next(),
+            tau_cloud: next(),
+            rho_u0: next(),
+            rho_u1: next(),
+            delta_rho_u: next(),
+            mu_sun,
+            mu_view,
+        })
+    }
+
     /// CSV text: every [`COLUMNS`] key, then `radiance_rho_<v>_w_m2_sr_um` (eq. 11) for each Lambertian
-    /// reflectance v.
+    /// reflectance v. Read back with [`read_atmosphere_table`].
     pub fn to_csv_string(&self, lambertian: &[f64]) -> Result<String> {
         self.validate()?;
-        let mut s = String::new();
-        let cols = self.columns();
-        let names: Vec<String> = cols
+        let radiance: Vec<Vec<f64>> = lambertian
             .iter()
-            .map(|(n, _)| n.to_string())
-            .chain(
-                lambertian
-                    .iter()
-                    .map(|v| format!("radiance_rho_{v}_w_m2_sr_um")),
-            )
+            .map(|&rho| {
+                (0..self.len())
+                    .map(|i| self.radiance_lambertian_at(i, rho))
+                    .collect()
+            })
             .collect();
-        s.push_str(&names.join(","));
-        s.push('\n');
-        for i in 0..self.len() {
-            let mut row: Vec<String> = cols.iter().map(|(_, c)| format!("{:.9e}", c[i])).collect();
-            row[0] = format!("{}", self.wavelength_nm[i]);
-            for &rho in lambertian {
-                row.push(format!("{:.9e}", self.radiance_lambertian_at(i, rho)));
-            }
-            s.push_str(&row.join(","));
-            s.push('\n');
-        }
-        Ok(s)
+        Ok(csv_text(self, lambertian, &radiance))
     }
+
+    /// CSV text of the quantities convolved to `bands` (eq. 26, each column separately; `wavelength_nm` holds
+    /// the band centres), and for each Lambertian reflectance v the convolved eq. 11 radiance
+    /// `radiance_rho_<v>_w_m2_sr_um` (eq. 11 on this grid, then eq. 26: the band radiance a sensor measures).
+    pub fn to_band_csv_string(&self, bands: &BandSet, lambertian: &[f64]) -> Result<String> {
+        self.validate()?;
+        let m = bands.matrix(&self.wavelength_nm)?;
+        let cols = self
+            .columns()
+            .iter()
+            .skip(1)
+            .map(|(_, c)| m.apply_vec(c))
+            .collect::<Result<Vec<_>>>()?;
+        let band = Self::from_columns(bands.centres_nm(), cols, self.mu_sun, self.mu_view)?;
+        let radiance = lambertian
+            .iter()
+            .map(|&rho| m.apply_vec(&self.radiance_lambertian(&[rho])?))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(csv_text(&band, lambertian, &radiance))
+    }
+}
+
+/// The CSV rows of [`AtmosphereSpectrum::to_csv_string`]: the [`COLUMNS`], then one radiance column per
+/// Lambertian reflectance.
+fn csv_text(spec: &AtmosphereSpectrum, lambertian: &[f64], radiance: &[Vec<f64>]) -> String {
+    let cols = spec.columns();
+    let names: Vec<String> = cols
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .chain(
+            lambertian
+                .iter()
+                .map(|v| format!("radiance_rho_{v}_w_m2_sr_um")),
+        )
+        .collect();
+    let mut s = names.join(",");
+    s.push('\n');
+    for i in 0..spec.len() {
+        let mut row: Vec<String> = cols.iter().map(|(_, c)| format!("{:.9e}", c[i])).collect();
+        row[0] = format!("{}", spec.wavelength_nm[i]);
+        row.extend(radiance.iter().map(|r| format!("{:.9e}", r[i])));
+        s.push_str(&row.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// Read an atmosphere quantity table written by [`AtmosphereSpectrum::to_csv_string`] (the [`COLUMNS`];
+/// other columns are ignored); the cosines of the solar and view zenith angles are not columns and are given.
+pub fn read_atmosphere_table(path: &Path, mu_sun: f64, mu_view: f64) -> Result<AtmosphereSpectrum> {
+    let t = SpectraTable::read(path)?;
+    let cols = COLUMNS[1..]
+        .iter()
+        .map(|name| t.column(name))
+        .collect::<Result<Vec<_>>>()?;
+    let atm = AtmosphereSpectrum::from_columns(t.wavelength_nm.clone(), cols, mu_sun, mu_view)?;
+    atm.validate()
+        .map_err(|e| ChimesError::format(path, "columns", e.to_string()))?;
+    Ok(atm)
 }
 
 #[cfg(test)]

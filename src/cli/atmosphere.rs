@@ -1,5 +1,6 @@
 //! `chimes atmosphere CONFIG.toml --out FILE.csv [--lambertian 0.02,0.99]`: every atmosphere quantity per
-//! wavelength from the embedded model (docs/atmosphere-config.md), written atomically.
+//! wavelength from the embedded model (docs/atmosphere-config.md), or per sensor band with `[spectral] bands`
+//! (eq. 26), written atomically.
 use anyhow::{Context, Result, bail};
 use chimes::atmosphere::{AtmosphereConfig, compute};
 use chimes::io::atomic::write_atomic;
@@ -33,13 +34,28 @@ pub fn run(args: Args) -> Result<()> {
             bail!("--lambertian: reflectance {v} is outside [0, 1]");
         }
     }
+    // [spectral] bands: relative paths are relative to the configuration file
+    let base = std::path::Path::new(&args.config)
+        .parent()
+        .unwrap_or(std::path::Path::new("."))
+        .to_path_buf();
+    let bands = match &cfg.spectral.bands {
+        Some(b) => Some(b.load(&base).context("[spectral] bands")?),
+        None => None,
+    };
     let t = std::time::Instant::now();
     let spec = compute(&cfg)?;
-    let csv = spec.to_csv_string(&args.lambertian)?;
+    let csv = match &bands {
+        Some(b) => spec.to_band_csv_string(b, &args.lambertian)?,
+        None => spec.to_csv_string(&args.lambertian)?,
+    };
     write_atomic(&args.out, csv.as_bytes())
         .with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(p) = &args.write_config {
         write_atomic(p, cfg.to_toml_string()?.as_bytes())?;
+    }
+    if let Some(b) = &bands {
+        eprintln!("atmosphere: convolved to {} bands of {}", b.len(), b.name);
     }
     eprintln!(
         "atmosphere: {} wavelengths {}–{} nm in {:.1} ms → {}",

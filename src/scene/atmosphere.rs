@@ -7,51 +7,12 @@
 //!
 //! Also the scattering air slab of the `volumetric` mode, from the same quantities.
 use crate::atmosphere::AtmosphereSpectrum;
-use crate::atmosphere::quantities::COLUMNS;
+pub use crate::atmosphere::quantities::read_atmosphere_table;
 use crate::band_atmosphere::BandAtmosphere;
 use crate::bands::BandSet;
 use crate::error::{ChimesError, Result};
-use crate::io::spectra_csv::SpectraTable;
 use chimes_renderer::{PathAtmosphere, SlabInput};
 use std::f64::consts::PI;
-use std::path::Path;
-
-/// Read an atmosphere quantity table (the [`COLUMNS`] of [`AtmosphereSpectrum`]); the cosines of the
-/// solar and view zenith angles are not columns and are given.
-pub fn read_atmosphere_table(path: &Path, mu_sun: f64, mu_view: f64) -> Result<AtmosphereSpectrum> {
-    let t = SpectraTable::read(path)?;
-    let mut cols: Vec<Vec<f64>> = Vec::new();
-    for name in &COLUMNS[1..] {
-        cols.push(t.column(name)?);
-    }
-    let mut it = cols.into_iter();
-    let mut next = || it.next().unwrap_or_default();
-    let atm = AtmosphereSpectrum {
-        wavelength_nm: t.wavelength_nm.clone(),
-        e_toa_w_m2_um: next(),
-        t_dir_down: next(),
-        t_dif_down: next(),
-        t_dir_up: next(),
-        t_dif_up: next(),
-        spherical_albedo: next(),
-        path_radiance_w_m2_sr_um: next(),
-        e_dir_ground_w_m2_um: next(),
-        e_dif_ground_w_m2_um: next(),
-        t_gas_down: next(),
-        t_gas_up: next(),
-        tau_rayleigh: next(),
-        tau_aerosol: next(),
-        tau_cloud: next(),
-        rho_u0: next(),
-        rho_u1: next(),
-        delta_rho_u: next(),
-        mu_sun,
-        mu_view,
-    };
-    atm.validate()
-        .map_err(|e| ChimesError::format(path, "columns", e.to_string()))?;
-    Ok(atm)
-}
 
 /// The atmosphere terms of one render, per sensor band.
 #[derive(Debug, Clone)]
