@@ -9,6 +9,36 @@ use chimes::atmosphere::{AtmosphereModel, AtmosphereSpectrum};
 
 const SIXS: &str = include_str!("data/sixs_main_tables.csv");
 const CASES: &str = include_str!("data/cases.csv");
+/// 6S's aircraft-level path reflectance at AOT → 0 (tests/data/scripts/sixs_plane_aot0_jump.py, live 6S).
+const JUMP: &str = include_str!("data/sixs_plane_aot0_jump.csv");
+/// 6S white-panel radiance every 1 nm in 10-nm windows inside absorption bands, MLS AOT 0.2
+/// (tests/data/scripts/sixs_inband_10nm.py, live 6S).
+const INBAND: &str = include_str!("data/sixs_inband_10nm_mls_aot0p2.csv");
+
+/// 6SV1.1's discontinuity at AOT → 0 in the aircraft case: with any aerosol (AOT550 0.001 already) its path
+/// reflectance at the aircraft is higher than without aerosol by a fixed fraction of its own Rayleigh path
+/// reflectance (7.5 % MLS, 4.7 % SAS/US62; an AOT of 0.001 adds 0.2 % physically). Returns that jump as
+/// radiance at λ for the case's atmosphere (fraction = median over 400–900 nm × 6S's Rayleigh path
+/// reflectance, linear in λ, zero beyond the table's 1300 nm).
+fn sixs_aot0_jump_w_m2_sr_um(case_id: &str, lambda_nm: f64, e0: f64, mu_s: f64) -> f64 {
+    let t = Table::parse("sixs_plane_aot0_jump.csv", JUMP).unwrap();
+    let atm = case_id.split('_').next().unwrap_or("");
+    let wl = t.column("wavelength_nm", Some(atm)).unwrap();
+    let r0 = t.column("rho_rayleigh_no_aerosol", Some(atm)).unwrap();
+    let jump = t.column("jump", Some(atm)).unwrap();
+    let mut frac: Vec<f64> = wl
+        .iter()
+        .zip(r0.iter().zip(&jump))
+        .filter(|(w, _)| **w <= 900.0)
+        .map(|(_, (r, j))| j / r)
+        .collect();
+    frac.sort_by(|a, b| a.total_cmp(b));
+    if frac.is_empty() || lambda_nm > wl[wl.len() - 1] {
+        return 0.0;
+    }
+    let rho = chimes::atmosphere::csv_table::interp(&wl, &r0, lambda_nm);
+    frac[frac.len() / 2] * rho * mu_s * e0 / std::f64::consts::PI
+}
 
 struct Case {
     id: String,
@@ -114,6 +144,42 @@ impl Stat {
     }
 }
 
+/// Issue 4's in-band comparison: 10-nm means of the white-panel radiance inside absorption bands (6S two-way
+/// gas transmittance 0.3–0.9 at the window centre), ours from the 1-nm grid (bins covering the window), 6S's
+/// from ten 1-nm-spaced runs (each a 10 cm⁻¹ band-model value), on 6S's solar spectrum.
+fn inband_10nm(spec: &AtmosphereSpectrum, st: &mut Stat) {
+    let t = Table::parse("sixs_inband_10nm_mls_aot0p2.csv", INBAND).unwrap();
+    let (cc, cw, ce, cl) = (
+        t.col("window_centre_nm").unwrap(),
+        t.col("wavelength_nm").unwrap(),
+        t.col("e0_w_m2_um").unwrap(),
+        t.col("l_app_rho0p99_w_m2_sr_um").unwrap(),
+    );
+    let mut centres: Vec<f64> = t.rows.iter().map(|r| r[cc]).collect();
+    centres.dedup();
+    for c0 in centres {
+        let rows: Vec<&Vec<f64>> = t.rows.iter().filter(|r| r[cc] == c0).collect();
+        let ok: Vec<&&Vec<f64>> = rows.iter().filter(|r| r[cl].is_finite()).collect();
+        let l6 = ok.iter().map(|r| r[cl]).sum::<f64>() / ok.len() as f64;
+        let e6: Vec<f64> = rows.iter().map(|r| r[ce]).collect();
+        let w6: Vec<f64> = rows.iter().map(|r| r[cw]).collect();
+        // our 1-nm bins c0-5 … c0+5 (half weight at the ends) cover [c0-5, c0+5]
+        let (mut num, mut den) = (0.0, 0.0);
+        for (i, &l) in spec.wavelength_nm.iter().enumerate() {
+            let d = (l - c0).abs();
+            if d > 5.0 + 1e-9 {
+                continue;
+            }
+            let wt = if d > 4.5 { 0.5 } else { 1.0 };
+            let e0 = chimes::atmosphere::csv_table::interp(&w6, &e6, l);
+            num += wt * spec.radiance_lambertian_at(i, 0.99) / spec.e_toa_w_m2_um[i] * e0;
+            den += wt;
+        }
+        let ours = num / den;
+        st.add(ours / l6 - 1.0, || format!("MLS_aot0.2 {c0} nm window"));
+    }
+}
+
 #[test]
 fn embedded_atmosphere_vs_6s() {
     let six = Table::parse("sixs_main_tables.csv", SIXS).unwrap();
@@ -145,9 +211,16 @@ fn embedded_atmosphere_vs_6s() {
         "L black, Tg>0.97, AOT<=0.4 [rel]",
         "L white, Tg>0.97, AOT 0.8 [rel]",
         "L black, Tg>0.97, AOT 0.8 [rel]",
+        "path radiance, 6S jump removed [rel]",
+        "L black, Tg>0.97, AOT<=0.4, jump rem.",
+        "L black, Tg>0.97, AOT 0.8, jump rem.",
+        "L white, Tg>0.97, AOT<=0.4, jump rem.",
+        "in-band 10-nm mean L white [rel]",
     ];
     let mut st: Vec<Stat> = names.iter().map(|_| Stat::default()).collect();
     let mut path_fail = 0usize;
+    let mut path_fail_jump = 0usize;
+    let mu_s = 37.5f64.to_radians().cos();
     let mut screened = 0usize;
     let debug = std::env::var("CHIMES_DEBUG").is_ok();
     let mut path_n = 0usize;
@@ -162,6 +235,9 @@ fn embedded_atmosphere_vs_6s() {
             .map(|(r, _)| r)
             .collect();
         assert_eq!(rows.len(), 211, "{}", case.id);
+        if case.id == "MLS_aot0.2" {
+            inband_10nm(&spec, &mut st[29]);
+        }
         // "outside absorption bands" = 6S Tg above the threshold at λ and at both 10 nm neighbours: 6S samples a
         // 10 cm⁻¹ band at each λ, and in band wings single samples flip between window and line (1710–1720 nm)
         let tg_at: Vec<f64> = rows.iter().map(|r| r[c("Tg_all_total_1")]).collect();
@@ -223,12 +299,27 @@ fn embedded_atmosphere_vs_6s() {
                     st[2].add(rel(lw, r[c("L_app_rho0p99_W_m2_sr_um")]), at);
                     st[3].add(rel(lb, r[c("L_app_rho0p02_W_m2_sr_um")]), at);
                 }
+                // 6S with its AOT → 0 jump removed (aerosol cases only; its AOT-0 runs have no jump)
+                let jump = if case.aot > 0.0 {
+                    sixs_aot0_jump_w_m2_sr_um(&case.id, l, e0, mu_s) * r[c("Tg_all_total_1")]
+                } else {
+                    0.0
+                };
                 if tg2 > 0.97 {
                     let k = if case.aot <= 0.4 { 21 } else { 23 };
                     st[k].add(rel(lw, r[c("L_app_rho0p99_W_m2_sr_um")]), at);
                     st[k + 1].add(rel(lb, r[c("L_app_rho0p02_W_m2_sr_um")]), at);
+                    let kj = if case.aot <= 0.4 { 26 } else { 27 };
+                    st[kj].add(rel(lb, r[c("L_app_rho0p02_W_m2_sr_um")] - jump), at);
+                    if case.aot <= 0.4 {
+                        st[28].add(rel(lw, r[c("L_app_rho0p99_W_m2_sr_um")] - jump), at);
+                    }
                 }
                 let lp6 = r[c("L_path_W_m2_sr_um")];
+                st[25].add(rel(lp, lp6 - jump), at);
+                if (lp - lp6 + jump).abs() > 0.2 && (lp / (lp6 - jump) - 1.0).abs() > 0.05 {
+                    path_fail_jump += 1;
+                }
                 st[4].add(rel(lp, lp6), at);
                 st[5].add(lp - lp6, at);
                 path_n += 1;
@@ -283,7 +374,7 @@ fn embedded_atmosphere_vs_6s() {
     );
     for (name, s) in names.iter().zip(&st) {
         println!(
-            "{:<34} {:>6} {:>9.4} {:>9.4} {:>9.4}  {}",
+            "{:<38} {:>6} {:>9.4} {:>9.4} {:>9.4}  {}",
             name,
             s.n,
             s.mean(),
@@ -293,7 +384,15 @@ fn embedded_atmosphere_vs_6s() {
         );
     }
     println!("path radiance outside 5 % and 0.2 W/m2/sr/um: {path_fail} of {path_n}");
+    println!(
+        "path radiance outside 5 % and 0.2 W/m2/sr/um, 6S AOT→0 jump removed: {path_fail_jump} of {path_n}"
+    );
     println!("6S rows screened out (negative 6S diffuse transmittance): {screened}");
+    println!(
+        "in-band 10-nm windows within 5 %: {} of {}",
+        st[29].all.iter().filter(|e| **e < 0.05).count(),
+        st[29].n
+    );
     // Issue 4 targets. The 95th percentile is asserted at the target where it is met; the maxima sit at band
     // edges where 6S's single 10 cm⁻¹ samples and our 2.5 nm cells differ (1710 nm) and are asserted at the
     // measured level, so a regression fails. NOT MET items are stated.
@@ -342,7 +441,30 @@ fn embedded_atmosphere_vs_6s() {
         (path_fail as f64) < 0.06 * path_n as f64,
         "path radiance: {path_fail} of {path_n} outside"
     );
-    // In absorption bands (6S Tg 0.3–0.9): white radiance mean 4.8 % (target 5 %), p95 19 %.
+    // Against 6S with its AOT → 0 jump removed (see sixs_aot0_jump_w_m2_sr_um): the issue-4 targets hold.
+    // Black panel p95 1.99 % (AOT <= 0.4, target 2 %) and 2.5 % (AOT 0.8, target 4 %); path radiance within
+    // 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹ on every row.
+    assert!(
+        st[26].p95() < 0.02 && st[27].p95() < 0.04 && st[28].p95() < 0.02,
+        "jump removed: black {} / {}, white {}",
+        st[26].p95(),
+        st[27].p95(),
+        st[28].p95()
+    );
+    assert_eq!(
+        path_fail_jump, 0,
+        "path radiance outside target (jump removed)"
+    );
+    // In-band, issue 4's measure: 10-nm means of the white radiance where 6S Tg 0.3–0.9: mean 2.5 %, p95 7.9 %,
+    // max 8.8 % (2010 nm CO2) — target 5 % met on average and in 55 of 66 windows, NOT MET at the p95.
+    assert!(
+        st[29].n == 66 && st[29].mean() < 0.03 && st[29].p95() < 0.085 && st[29].max < 0.09,
+        "in-band 10 nm: mean {} p95 {} max {}",
+        st[29].mean(),
+        st[29].p95(),
+        st[29].max
+    );
+    // In absorption bands (6S Tg 0.3–0.9) at single 6S samples: white radiance mean 4.8 % (target 5 %), p95 19 %.
     assert!(
         st[17].mean() < 0.05,
         "in-band white radiance mean {}",

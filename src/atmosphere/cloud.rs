@@ -60,9 +60,13 @@ pub struct DropletOptics {
     pub cext_um2: f64,
 }
 
+/// Radii of the size quadrature (midpoint rule over 0.02–4 r_eff): fine enough that the ripple structure of
+/// single droplets averages out (with 120 radii the averages still jittered by ~1 % from one r_eff to the next).
+pub const DROPLET_RADII: usize = 600;
+
 /// Mie optics of the gamma distribution (r_eff, v_eff) at λ.
 pub fn droplet_optics(reff_um: f64, veff: f64, lambda_nm: f64) -> DropletOptics {
-    let nodes = gamma_nodes(reff_um, veff, 120);
+    let nodes = gamma_nodes(reff_um, veff, DROPLET_RADII);
     let b = average(&nodes, lambda_nm * 1e-3, water_index(lambda_nm));
     let wsum: f64 = nodes.iter().map(|n| n.1).sum();
     let area: f64 = nodes.iter().map(|&(r, w)| PI * r * r * w).sum::<f64>() / wsum;
@@ -91,12 +95,13 @@ pub struct CloudAt {
 }
 
 /// Effective radii (µm) of the droplet-optics cache: [`RADIUS_NODES`] nodes log-spaced over the configuration
-/// range 2–40 µm (ratio 1.066 between neighbours).
+/// range 2–40 µm (ratio 1.0126 between neighbours: the gamma-averaged extinction still oscillates with size
+/// parameter, with a period of about 10 in x).
 pub fn radius_node_um(j: usize) -> f64 {
     2.0 * 20f64.powf(j as f64 / (RADIUS_NODES - 1) as f64)
 }
 /// Number of effective-radius nodes of the droplet-optics cache.
-pub const RADIUS_NODES: usize = 48;
+pub const RADIUS_NODES: usize = 240;
 
 /// Mie tables at the radius nodes, each computed once per process on first use.
 fn node_table(j: usize) -> &'static [DropletOptics] {
@@ -113,8 +118,9 @@ fn node_table(j: usize) -> &'static [DropletOptics] {
 impl CloudOptics {
     /// Droplet optics for effective radius r (µm), from the process-wide cache: Mie tables at log-spaced radius
     /// nodes (computed once each), interpolated linearly in ln r (the gamma-averaged optics vary smoothly with
-    /// r: within 0.1 % of the direct Mie, `tests/atmosphere_optics.rs`), so a fit or MCMC that moves r does not
-    /// rerun Mie. Radii outside 2–40 µm are computed directly.
+    /// r: the cache agrees with direct Mie within the size quadrature's own 0.7 % jitter between neighbouring
+    /// radii, `tests/atmosphere_optics.rs`), so a fit or MCMC that moves r does not rerun Mie. Radii outside
+    /// 2–40 µm are computed directly.
     pub fn new(effective_radius_um: f64) -> Self {
         let r = effective_radius_um;
         let (lo, hi) = (radius_node_um(0), radius_node_um(RADIUS_NODES - 1));
