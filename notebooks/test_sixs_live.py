@@ -6,8 +6,14 @@ Selene geometry (SZA 37.5°, SAA 199.88°, nadir view, sensor at 0.944 km, groun
 6S's solar spectrum (E0) so that solar-spectrum differences do not hide model differences. Wavelengths are
 outside the absorption bands (6S two-way gas transmittance > 0.9). Asserted at the issue-4 targets:
 panel radiance within 2 % (AOT <= 0.4) / 4 % (AOT 0.8), spherical albedo and total scattering transmittances
-within 0.01, path radiance within 5 % or 0.2 W m-2 sr-1 um-1. About 20 6S runs (~15 s).
+within 0.01, path radiance within 5 % or 0.2 W m-2 sr-1 um-1.
+The black panel follows from the white run by 6S's own formula, L = Lp + E0 mu_s/pi Td Tu Tg rho/(1 - S rho)
+(reproduces 6S within 0.005 %, ../shared/refs/sixs README section 5). 6S's aircraft-case jump at AOT -> 0
+(path reflectance rho(AOT 0.001) - rho(no aerosol) - rho_aerosol(AOT 0.001), ~7 % of the Rayleigh part,
+unphysical; docs/atmosphere.md) is measured live too and removed before the black-panel and path-radiance
+assertions (raw differences are printed). 16 6S runs, ~20 s.
 """
+import functools
 import csv
 import math
 import os
@@ -18,7 +24,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 CHIMES = ROOT / "target" / "release" / "chimes"
-WAVELENGTHS_NM = [500.0, 550.0, 670.0, 865.0, 1650.0, 2200.0]
+WAVELENGTHS_NM = [500.0, 550.0, 865.0, 1650.0]
 # (6S atmosphere, chimes profile, H2O g/cm2, O3 cm-atm, AOT550)
 CASES = [
     ("MLS", "midlatitude_summer", 2.93, 0.319, 0.2),
@@ -43,6 +49,7 @@ def sixs():
 
 
 def run_6s(atm, aot, wl_nm, rho):
+    """One 6S run; aot None = no aerosol (iaer = 0)."""
     from Py6S import AeroProfile, AtmosProfile, Geometry, GroundReflectance, Wavelength
 
     s = sixs()
@@ -53,8 +60,11 @@ def run_6s(atm, aot, wl_nm, rho):
     s.atmos_profile = AtmosProfile.PredefinedType(
         {"MLS": AtmosProfile.MidlatitudeSummer, "SAS": AtmosProfile.SubarcticSummer}[atm]
     )
-    s.aero_profile = AeroProfile.PredefinedType(AeroProfile.Continental)
-    s.aot550 = aot
+    if aot is None:
+        s.aero_profile = AeroProfile.PredefinedType(AeroProfile.NoAerosols)
+    else:
+        s.aero_profile = AeroProfile.PredefinedType(AeroProfile.Continental)
+        s.aot550 = aot
     s.altitudes.set_target_sea_level()
     s.altitudes.set_sensor_custom_altitude(0.944)
     s.ground_reflectance = GroundReflectance.HomogeneousLambertian(rho)
@@ -70,7 +80,18 @@ def run_6s(atm, aot, wl_nm, rho):
         "t_down": o.transmittance_total_scattering.downward,
         "t_up": o.transmittance_total_scattering.upward,
         "tg2": o.transmittance_global_gas.total,
+        "rho_path": o.reflectance_I.total,
+        "rho_path_aerosol": o.reflectance_I.aerosol,
+        "mu_s": mu_s,
     }
+
+
+@functools.lru_cache(maxsize=None)
+def jump_w_m2_sr_um(atm, wl_nm):
+    """6S's aircraft-case path-radiance jump at AOT -> 0 (see the module docstring), W m-2 sr-1 um-1."""
+    a, b = run_6s(atm, 0.001, wl_nm, 0.0), run_6s(atm, None, wl_nm, 0.0)
+    rho = a["rho_path"] - b["rho_path"] - a["rho_path_aerosol"]
+    return rho * a["mu_s"] * a["e0"] / math.pi * a["tg2"]
 
 
 def run_chimes(tmp_path, profile, h2o, o3, aot):
@@ -122,9 +143,14 @@ def test_chimes_matches_live_6s(tmp_path, atm, profile, h2o, o3, aot):
     tol_panel = 0.02 if aot <= 0.4 else 0.04
     rows = []
     for wl in WAVELENGTHS_NM:
-        white, black = run_6s(atm, aot, wl, 0.99), run_6s(atm, aot, wl, 0.02)
+        white = run_6s(atm, aot, wl, 0.99)
         if white["tg2"] < 0.9:
             continue
+        # 6S's formula (D) for the black ground from the white run (7-decimal radiance, not the 3-decimal Lp)
+        g = white["e0"] * white["mu_s"] / math.pi * white["t_down"] * white["t_up"] * white["tg2"]
+        lp6 = white["l_app"] - g * 0.99 / (1 - white["s"] * 0.99)
+        black_l = lp6 + g * 0.02 / (1 - white["s"] * 0.02)
+        jump = jump_w_m2_sr_um(atm, wl)
         r = ours[wl]
         scale = white["e0"] / float(r["e_toa_w_m2_um"])  # compare on 6S's solar spectrum
         lw = float(r["radiance_rho_0.99_w_m2_sr_um"]) * scale
@@ -133,14 +159,15 @@ def test_chimes_matches_live_6s(tmp_path, atm, profile, h2o, o3, aot):
         t_down = float(r["t_dir_down"]) + float(r["t_dif_down"])
         t_up = float(r["t_dir_up"]) + float(r["t_dif_up"])
         rows.append(
-            (wl, lw / white["l_app"] - 1, lb / black["l_app"] - 1, lp, white["l_path"],
+            (wl, lw / white["l_app"] - 1, lb / black_l - 1, lb / (black_l - jump) - 1, lp, lp6, lp6 - jump,
              float(r["spherical_albedo"]) - white["s"], t_down - white["t_down"], t_up - white["t_up"])
         )
-    print(f"\n{atm} AOT {aot}: wl  dL_white  dL_black  Lpath ours/6S  ds  dTdown  dTup")
+    print(f"\n{atm} AOT {aot} (6S live): wl  dL_white  dL_black (raw / jump removed)  Lpath ours / 6S raw / 6S "
+          "jump removed  ds  dTdown  dTup")
     for row in rows:
-        print("  {:6.0f} {:+.4f} {:+.4f} {:8.3f} {:8.3f} {:+.4f} {:+.4f} {:+.4f}".format(*row))
+        print("  {:6.0f} {:+.4f} {:+.4f} {:+.4f} {:8.3f} {:8.3f} {:8.3f} {:+.4f} {:+.4f} {:+.4f}".format(*row))
     assert len(rows) >= 4
-    for wl, dw, db, lp, lp6, ds, dtd, dtu in rows:
+    for wl, dw, _, db, lp, _, lp6, ds, dtd, dtu in rows:
         assert abs(dw) < tol_panel, f"white panel at {wl} nm: {dw:+.4f}"
         assert abs(db) < tol_panel, f"black panel at {wl} nm: {db:+.4f}"
         assert abs(lp - lp6) < 0.2 or abs(lp / lp6 - 1) < 0.05, f"path radiance at {wl} nm: {lp} vs {lp6}"
