@@ -176,6 +176,12 @@ fn inband_10nm(spec: &AtmosphereSpectrum, st: &mut Stat) {
             den += wt;
         }
         let ours = num / den;
+        if std::env::var("CHIMES_DEBUG").is_ok() {
+            println!(
+                "in-band 10 nm {c0}: ours {ours:.3} 6S {l6:.3} ({:+.4})",
+                ours / l6 - 1.0
+            );
+        }
         st.add(ours / l6 - 1.0, || format!("MLS_aot0.2 {c0} nm window"));
     }
 }
