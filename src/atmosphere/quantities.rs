@@ -182,6 +182,11 @@ impl AtmosphereSpectrum {
     }
 }
 
+/// Name of the eq. 11 radiance column of a Lambertian ground of reflectance `rho` (CSV and Python).
+pub fn lambertian_column(rho: f64) -> String {
+    format!("radiance_rho_{rho}_w_m2_sr_um")
+}
+
 impl AtmosphereSpectrum {
     /// Build from the [`COLUMNS`] after `wavelength_nm`, in that order (the inverse of [`Self::columns`]).
     pub fn from_columns(
@@ -265,11 +270,7 @@ fn csv_text(spec: &AtmosphereSpectrum, lambertian: &[f64], radiance: &[Vec<f64>]
     let names: Vec<String> = cols
         .iter()
         .map(|(n, _)| n.to_string())
-        .chain(
-            lambertian
-                .iter()
-                .map(|v| format!("radiance_rho_{v}_w_m2_sr_um")),
-        )
+        .chain(lambertian.iter().map(|&v| lambertian_column(v)))
         .collect();
     let mut s = names.join(",");
     s.push('\n');
