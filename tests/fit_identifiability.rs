@@ -103,3 +103,38 @@ fn cw_r_degeneracy_detected_and_reparameterisation_is_well_conditioned() {
         r2.parameters[0]
     );
 }
+
+#[test]
+fn equivalent_curve_uses_the_scenarios_fixed_effective_radius() {
+    // Eq. 25: δ = 3 Cw R / (2 ρ_w r). With r fixed at 12 µm in the scenario (not the paper's 8.33 µm),
+    // the Cw·R curve's optical depth must use 12 µm — on the direct model and behind a LUT alike.
+    for lut in [false, true] {
+        let dir = tempfile::tempdir().unwrap();
+        let free_cw = free("cloud.liquid_water_g_m3", 0.01, 0.25, 0.1)
+            + &free("cloud.thickness_km", 0.001, 0.04, 0.01);
+        let path = scenario(dir.path(), &free_cw, "", "", "method = \"nelder-mead\"");
+        let mut text = std::fs::read_to_string(&path)
+            .unwrap()
+            .replace("effective_radius_um = 8.33", "effective_radius_um = 12.0");
+        if lut {
+            text += "lut = true\nlut_nodes = 7\n";
+        }
+        std::fs::write(&path, text).unwrap();
+        let truth = [
+            ("cloud.liquid_water_g_m3".to_string(), 0.2),
+            ("cloud.thickness_km".to_string(), 0.02),
+        ];
+        synthesize(&path, &truth, None, 3).unwrap();
+        let sc = Scenario::load(&path, &ScenarioOptions::default()).unwrap();
+        let at = [0.2, 0.02];
+        let id = analyse(&sc.problem, &at).unwrap();
+        let curve = id.equivalent_curve.as_ref().unwrap();
+        let want = optical_depth_eq25(0.2 * 0.02, 1.0, 12.0);
+        assert!(
+            (curve.optical_depth - want).abs() < 1e-12 * want,
+            "lut {lut}: δ {} vs eq. 25 with r = 12 µm {want} (8.33 µm would give {})",
+            curve.optical_depth,
+            optical_depth_eq25(0.2 * 0.02, 1.0, 8.33)
+        );
+    }
+}

@@ -68,7 +68,7 @@ pub fn layout(size: usize, gsd_m: f64) -> SceneLayout {
         }
     }
     let mut rois = Vec::new();
-    let mut fill = |class: &mut Vec<u32>, (r0, c0, h, w): (usize, usize, usize, usize), id: u32| {
+    let fill = |class: &mut Vec<u32>, (r0, c0, h, w): (usize, usize, usize, usize), id: u32| {
         for r in r0..(r0 + h).min(n) {
             for c in c0..(c0 + w).min(n) {
                 class[r * n + c] = id;

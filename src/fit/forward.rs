@@ -32,6 +32,11 @@ pub trait PanelForwardModel: Send + Sync {
     ) -> Result<()>;
     /// One line describing the model (for reports).
     fn describe(&self) -> String;
+    /// The value of a parameter that is *not* free, from the model's base atmosphere (e.g. the cloud
+    /// effective radius that turns Cw·R into an optical depth, eq. 25), where the model knows it.
+    fn fixed_param(&self, _name: &str) -> Option<f64> {
+        None
+    }
 }
 
 /// Free parameters (by dotted name) → the per-wavelength atmosphere quantities: the one source trait of
@@ -238,6 +243,9 @@ impl PanelForwardModel for AtmospherePanelModel {
     fn scratch_len(&self) -> usize {
         self.bands.n_fine()
     }
+    fn fixed_param(&self, name: &str) -> Option<f64> {
+        self.source.get_param(name).ok()
+    }
     fn band_radiance_into(
         &self,
         params: &[f64],
@@ -308,6 +316,9 @@ impl PanelForwardModel for std::sync::Arc<dyn PanelForwardModel> {
     }
     fn scratch_len(&self) -> usize {
         (**self).scratch_len()
+    }
+    fn fixed_param(&self, name: &str) -> Option<f64> {
+        (**self).fixed_param(name)
     }
     fn band_radiance_into(
         &self,

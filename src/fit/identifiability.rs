@@ -280,7 +280,8 @@ fn equivalent_curve(problem: &FitProblem, p: &[f64]) -> Result<Option<Equivalent
     let product = p[iw] * p[ir];
     let reff = match names.iter().position(|n| n == REFF) {
         Some(i) => p[i],
-        None => 8.33,
+        // the scenario's fixed radius; 8.33 µm (the paper's table 5 cloud) only if the model can't say
+        None => problem.model().fixed_param(REFF).unwrap_or(8.33),
     };
     let (rlo, rhi) = problem.bounds()[ir];
     let (wlo, whi) = problem.bounds()[iw];

@@ -51,7 +51,13 @@ pub struct LutModel {
     n_bands: usize,
     values: Vec<f64>,
     info: LutInfo,
+    /// Fixed (not free) parameters of the direct model the table was made from, as
+    /// [`PanelForwardModel::fixed_param`] reports them.
+    fixed: Vec<(String, f64)>,
 }
+
+/// Fixed parameters a LUT remembers from its direct model (used by the identifiability report).
+const REMEMBERED_FIXED: [&str; 1] = [super::identifiability::REFF];
 
 const MAGIC: &[u8; 10] = b"CHIMESLUT1";
 const MAX_DIM: usize = 6;
@@ -143,6 +149,7 @@ impl LutModel {
             n_panels: inner.n_panels(),
             n_bands: inner.n_bands(),
             values,
+            fixed: Vec::new(),
             info: LutInfo {
                 nodes: nodes.to_vec(),
                 key: String::new(),
@@ -247,6 +254,10 @@ impl LutModel {
         };
         lut.info.key = key;
         lut.info.path = path.clone();
+        lut.fixed = REMEMBERED_FIXED
+            .iter()
+            .filter_map(|n| inner.fixed_param(n).map(|v| (n.to_string(), v)))
+            .collect();
         if let (Some(p), false) = (&path, lut.info.from_cache) {
             lut.save(p)?;
         }
@@ -327,6 +338,7 @@ impl LutModel {
             n_panels,
             n_bands,
             values,
+            fixed: Vec::new(),
             info: LutInfo {
                 nodes,
                 key: key.into(),
@@ -342,6 +354,9 @@ impl LutModel {
 impl PanelForwardModel for LutModel {
     fn param_names(&self) -> &[String] {
         &self.names
+    }
+    fn fixed_param(&self, name: &str) -> Option<f64> {
+        self.fixed.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
     }
     fn n_panels(&self) -> usize {
         self.n_panels
