@@ -385,21 +385,36 @@ pub fn ball_around(
     seed: u64,
     accept: impl Fn(&[f64]) -> bool,
 ) -> Result<Vec<Vec<f64>>> {
+    place_walkers(centre, n_walkers, seed, 3, accept, |rng| {
+        centre
+            .iter()
+            .zip(scale)
+            .map(|(&c, &s)| c + s * standard_normal(rng))
+            .collect()
+    })
+}
+
+/// One N(0, 1) draw.
+fn standard_normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
     use rand_distr::{Distribution, StandardNormal};
+    <StandardNormal as Distribution<f64>>::sample(&StandardNormal, rng)
+}
+
+/// `n_walkers` start points from `draw`, each walker on its own seeded stream (`stream` tells the
+/// initialisers apart), redrawn up to 1000 times until `accept` holds.
+fn place_walkers(
+    centre: &[f64],
+    n_walkers: usize,
+    seed: u64,
+    stream: u64,
+    accept: impl Fn(&[f64]) -> bool,
+    draw: impl Fn(&mut Xoshiro256PlusPlus) -> Vec<f64>,
+) -> Result<Vec<Vec<f64>>> {
     (0..n_walkers)
         .map(|w| {
-            let mut rng = stream_rng(seed, u64::MAX, 3, w as u64);
+            let mut rng = stream_rng(seed, u64::MAX, stream, w as u64);
             for _ in 0..1000 {
-                let p: Vec<f64> = centre
-                    .iter()
-                    .zip(scale)
-                    .map(|(&c, &s)| {
-                        c + s * <StandardNormal as Distribution<f64>>::sample(
-                            &StandardNormal,
-                            &mut rng,
-                        )
-                    })
-                    .collect();
+                let p = draw(&mut rng);
                 if accept(&p) {
                     return Ok(p);
                 }
@@ -422,7 +437,6 @@ pub fn ball_from_covariance(
     seed: u64,
     accept: impl Fn(&[f64]) -> bool,
 ) -> Result<Vec<Vec<f64>>> {
-    use rand_distr::{Distribution, StandardNormal};
     let d = centre.len();
     if covariance.len() != d || covariance.iter().any(|r| r.len() != d) {
         return Err(ChimesError::invalid(
@@ -442,26 +456,10 @@ pub fn ball_from_covariance(
     let l = nalgebra::DMatrix::from_fn(d, d, |i, k| {
         eig.eigenvectors[(i, k)] * eig.eigenvalues[k].max(0.0).sqrt()
     });
-    (0..n_walkers)
-        .map(|w| {
-            let mut rng = stream_rng(seed, u64::MAX, 5, w as u64);
-            for _ in 0..1000 {
-                let z: Vec<f64> = (0..d)
-                    .map(|_| {
-                        <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut rng)
-                    })
-                    .collect();
-                let p: Vec<f64> = (0..d)
-                    .map(|i| centre[i] + (0..d).map(|k| l[(i, k)] * z[k]).sum::<f64>())
-                    .collect();
-                if accept(&p) {
-                    return Ok(p);
-                }
-            }
-            Err(ChimesError::invalid(
-                "mcmc.init",
-                format!("could not place walker {w} near {centre:?} inside the prior"),
-            ))
-        })
-        .collect()
+    place_walkers(centre, n_walkers, seed, 5, accept, |rng| {
+        let z: Vec<f64> = (0..d).map(|_| standard_normal(rng)).collect();
+        (0..d)
+            .map(|i| centre[i] + (0..d).map(|k| l[(i, k)] * z[k]).sum::<f64>())
+            .collect()
+    })
 }
