@@ -1,7 +1,7 @@
 //! Panels measured as ENVI-cube ROIs: the ROI mean is the measurement, its standard deviation the σ,
 //! no-data pixels are skipped, and the fit recovers the truth.
 mod fit_common;
-use chimes::fit::scenario::{Scenario, ScenarioOptions, synthesize};
+use chimes::fit::scenario::{Scenario, ScenarioOptions};
 use chimes::fit::{Method, SolverConfig, run_fit};
 use chimes::io::envi::{DataType, EnviHeader, Interleave, write_cube_bip};
 use chimes::io::spectra_csv::SpectraTable;
@@ -10,19 +10,7 @@ use fit_common::*;
 #[test]
 fn envi_roi_panels_fit() {
     let dir = tempfile::tempdir().unwrap();
-    let f =
-        free("cloud.liquid_water_g_m3", 0.01, 0.25, 0.1) + &free("aerosol.aot550", 0.0, 0.5, 0.3);
-    let path = scenario(dir.path(), &f, "", "", "");
-    synthesize(
-        &path,
-        &[
-            ("cloud.liquid_water_g_m3".into(), 0.14),
-            ("aerosol.aot550".into(), 0.12),
-        ],
-        None,
-        1,
-    )
-    .unwrap();
+    let path = cw_aot_scenario(dir.path(), [0.14, 0.12]);
     let white = SpectraTable::read(dir.path().join("white.csv")).unwrap();
     let black = SpectraTable::read(dir.path().join("black.csv")).unwrap();
     let (lw, lb) = (

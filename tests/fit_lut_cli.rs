@@ -1,6 +1,6 @@
 //! LUT accuracy against the direct model and its cache; `chimes fit` end to end on fits/selene.
 mod fit_common;
-use chimes::fit::scenario::{Scenario, ScenarioOptions, synthesize};
+use chimes::fit::scenario::{Scenario, ScenarioOptions};
 use chimes::fit::{Method, SolverConfig, run_fit};
 use fit_common::*;
 use std::process::Command;
@@ -8,19 +8,7 @@ use std::process::Command;
 #[test]
 fn lut_is_accurate_cached_and_gives_the_direct_optimum() {
     let dir = tempfile::tempdir().unwrap();
-    let f =
-        free("cloud.liquid_water_g_m3", 0.01, 0.25, 0.1) + &free("aerosol.aot550", 0.0, 0.5, 0.3);
-    let path = scenario(dir.path(), &f, "", "", "");
-    synthesize(
-        &path,
-        &[
-            ("cloud.liquid_water_g_m3".into(), 0.13),
-            ("aerosol.aot550".into(), 0.17),
-        ],
-        None,
-        1,
-    )
-    .unwrap();
+    let path = cw_aot_scenario(dir.path(), [0.13, 0.17]);
     let text = std::fs::read_to_string(&path).unwrap()
         + "lut = true\nlut_nodes = 13\nlut_test_points = 30\n";
     std::fs::write(&path, text).unwrap();

@@ -3,7 +3,7 @@
 //! on the reimported table finds the optimum of the fit on the direct model (within the table's
 //! interpolation error). Run on the analytic stand-in (cheap).
 mod fit_common;
-use chimes::fit::scenario::{Scenario, ScenarioFile, ScenarioOptions, synthesize};
+use chimes::fit::scenario::{Scenario, ScenarioFile, ScenarioOptions};
 use chimes::fit::standin::StandInAtmosphere;
 use chimes::fit::{Method, SolverConfig, run_fit};
 use chimes::lut::{Axis, Lut, LutProvenance, LutSource, format};
@@ -23,20 +23,8 @@ fn axis(name: &str, lo: f64, hi: f64, n: usize) -> Axis {
 #[test]
 fn fit_on_an_exported_and_reimported_atmosphere_finds_the_same_optimum() {
     let dir = tempfile::tempdir().unwrap();
-    let f =
-        free("cloud.liquid_water_g_m3", 0.01, 0.25, 0.1) + &free("aerosol.aot550", 0.0, 0.5, 0.3);
-    let path = scenario(dir.path(), &f, "", "", "");
     let truth = [0.14, 0.12];
-    synthesize(
-        &path,
-        &[
-            ("cloud.liquid_water_g_m3".into(), truth[0]),
-            ("aerosol.aot550".into(), truth[1]),
-        ],
-        None,
-        1,
-    )
-    .unwrap();
+    let path = cw_aot_scenario(dir.path(), truth);
     // Export: the scenario's atmosphere tabulated over the free parameters, written and read back.
     let file: ScenarioFile = chimes::io::config::load_toml(&path).unwrap();
     let direct_source = StandInAtmosphere::from_config(&file.atmosphere_config()).unwrap();

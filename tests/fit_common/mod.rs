@@ -76,3 +76,22 @@ model = "standin"
 pub fn free(name: &str, min: f64, max: f64, start: f64) -> String {
     format!("[[free]]\nname = \"{name}\"\nmin = {min}\nmax = {max}\nstart = {start}\n")
 }
+
+/// The (Cw, AOT550) scenario most fit tests share: Cw ∈ [0.01, 0.25] (start 0.1), AOT ∈ [0, 0.5] (start
+/// 0.3), with noise-free panels synthesized at `truth = [Cw, AOT]`.
+pub fn cw_aot_scenario(dir: &Path, truth: [f64; 2]) -> PathBuf {
+    let f =
+        free("cloud.liquid_water_g_m3", 0.01, 0.25, 0.1) + &free("aerosol.aot550", 0.0, 0.5, 0.3);
+    let path = scenario(dir, &f, "", "", "");
+    chimes::fit::scenario::synthesize(
+        &path,
+        &[
+            ("cloud.liquid_water_g_m3".into(), truth[0]),
+            ("aerosol.aot550".into(), truth[1]),
+        ],
+        None,
+        1,
+    )
+    .unwrap();
+    path
+}
