@@ -50,31 +50,14 @@ def sixs():
 
 def run_6s(atm, aot, wl_nm, rho):
     """One 6S run; aot None = no aerosol (iaer = 0)."""
-    from Py6S import AeroProfile, AtmosProfile, Geometry, GroundReflectance, Wavelength
+    from Py6S import AtmosProfile
+    from sixs_selene import MU_S, apparent_radiance_w_m2_sr_um, run_selene
 
-    s = sixs()
-    s.geometry = Geometry.User()
-    s.geometry.solar_z, s.geometry.solar_a = 37.5, 199.88
-    s.geometry.view_z, s.geometry.view_a = 0.0, 0.0
-    s.geometry.month, s.geometry.day = 8, 12
-    s.atmos_profile = AtmosProfile.PredefinedType(
-        {"MLS": AtmosProfile.MidlatitudeSummer, "SAS": AtmosProfile.SubarcticSummer}[atm]
-    )
-    if aot is None:
-        s.aero_profile = AeroProfile.PredefinedType(AeroProfile.NoAerosols)
-    else:
-        s.aero_profile = AeroProfile.PredefinedType(AeroProfile.Continental)
-        s.aot550 = aot
-    s.altitudes.set_target_sea_level()
-    s.altitudes.set_sensor_custom_altitude(0.944)
-    s.ground_reflectance = GroundReflectance.HomogeneousLambertian(rho)
-    s.wavelength = Wavelength(wl_nm / 1000.0)
-    s.run()
-    o = s.outputs
-    mu_s = math.cos(math.radians(37.5))
+    profile = {"MLS": AtmosProfile.MidlatitudeSummer, "SAS": AtmosProfile.SubarcticSummer}[atm]
+    o = run_selene(AtmosProfile.PredefinedType(profile), aot, rho, wl_nm, wrapper=sixs())
     return {
         "e0": o.solar_spectrum,
-        "l_app": o.apparent_reflectance * mu_s * o.solar_spectrum / math.pi,
+        "l_app": apparent_radiance_w_m2_sr_um(o),
         "l_path": o.atmospheric_intrinsic_radiance,
         "s": o.spherical_albedo.total,
         "t_down": o.transmittance_total_scattering.downward,
@@ -82,7 +65,7 @@ def run_6s(atm, aot, wl_nm, rho):
         "tg2": o.transmittance_global_gas.total,
         "rho_path": o.reflectance_I.total,
         "rho_path_aerosol": o.reflectance_I.aerosol,
-        "mu_s": mu_s,
+        "mu_s": MU_S,
     }
 
 
