@@ -1,9 +1,10 @@
 //! LUT accuracy against the direct model and its cache; `chimes fit` end to end on fits/selene.
+mod cli_common;
 mod fit_common;
 use chimes::fit::scenario::{Scenario, ScenarioOptions};
 use chimes::fit::{Method, SolverConfig, run_fit};
+use cli_common::{assert_error, chimes, chimes_ok};
 use fit_common::*;
-use std::process::Command;
 
 #[test]
 fn lut_is_accurate_cached_and_gives_the_direct_optimum() {
@@ -65,17 +66,18 @@ fn lut_is_accurate_cached_and_gives_the_direct_optimum() {
 fn chimes_fit_selene_end_to_end() {
     let root = env!("CARGO_MANIFEST_DIR");
     let out = tempfile::tempdir().unwrap();
-    let st = Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args([
-            "fit",
-            &format!("{root}/fits/selene/fit.toml"),
-            "--quiet",
-            "--out",
-        ])
-        .arg(out.path())
-        .status()
-        .unwrap();
-    assert!(st.success());
+    let o = chimes_ok(&[
+        "fit",
+        &format!("{root}/fits/selene/fit.toml"),
+        "--quiet",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(
+        o.stdout.is_empty(),
+        "--quiet printed: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     for f in [
         "fit.json",
         "spectra.csv",
@@ -102,17 +104,13 @@ fn chimes_fit_selene_end_to_end() {
     assert!(j["nrmse_fit"]["white"].as_f64().unwrap() > 0.9);
     // The (δ, R) scenario fixes δ = 3 Cw R / (2 ρw r) = 0.9508 of the same panels (eq. 25).
     let tau_out = out.path().join("tau");
-    let st = Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args([
-            "fit",
-            &format!("{root}/fits/selene/fit_tau.toml"),
-            "--quiet",
-            "--out",
-        ])
-        .arg(&tau_out)
-        .status()
-        .unwrap();
-    assert!(st.success());
+    chimes_ok(&[
+        "fit",
+        &format!("{root}/fits/selene/fit_tau.toml"),
+        "--quiet",
+        "--out",
+        tau_out.to_str().unwrap(),
+    ]);
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(tau_out.join("fit.json")).unwrap()).unwrap();
     let delta = j["parameters"]["cloud.optical_depth"].as_f64().unwrap();
@@ -122,16 +120,7 @@ fn chimes_fit_selene_end_to_end() {
         "δ = {delta}, truth {want}"
     );
     assert!(!j["identifiability"]["degenerate"].as_bool().unwrap());
-    // A bad scenario path is a one-line error and a non-zero exit.
-    let o = Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args(["fit", "nope.toml", "--out"])
-        .arg(out.path())
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        e.contains("nope.toml") && e.trim().lines().count() == 1,
-        "{e}"
-    );
+    // A bad scenario path is a one-line error (exit code 2) naming the file.
+    let o = chimes(&["fit", "nope.toml", "--out", out.path().to_str().unwrap()]);
+    assert_error(&o, &["nope.toml"]);
 }

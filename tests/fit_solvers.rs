@@ -161,6 +161,23 @@ fn noisy_data_every_solver_within_noise_uncertainty_and_agrees_with_grid() {
     }
 }
 
+/// L-BFGS (FD gradients, sigmoid box) ends at the Nelder–Mead optimum of the noisy NRMSE objective, not
+/// on the flat floor above it (its cost tolerance is relative, and it restarts with fresh memory).
+#[test]
+fn lbfgs_reaches_the_nelder_mead_optimum() {
+    let p = problem(0.005, 7, ObjectiveKind::Nrmse);
+    let nm = run_fit(&p, &SolverConfig::with_method(Method::NelderMead), false).unwrap();
+    let lb = run_fit(&p, &SolverConfig::with_method(Method::Lbfgs), false).unwrap();
+    assert!(
+        lb.objective <= nm.objective * (1.0 + 1e-8),
+        "L-BFGS {:.12e} ({}) vs Nelder–Mead {:.12e}",
+        lb.objective,
+        lb.reason,
+        nm.objective
+    );
+    assert!(lb.converged, "{}", lb.reason);
+}
+
 #[test]
 fn nrmse_matches_the_metrics_module_and_log_likelihood_is_half_chi2() {
     let p = problem(0.01, 3, ObjectiveKind::Nrmse);

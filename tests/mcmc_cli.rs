@@ -59,6 +59,12 @@ fn mcmc_outputs_and_resume() {
     ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("Run at least"), "{stderr}");
+    // --quiet: warnings on stderr only, no summary table
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     for f in [
         "chain.npy",
         "log_prob.npy",

@@ -103,7 +103,21 @@ const PHASE_MIN_ANGLE_DEG: f64 = 2.0;
 /// cone Θ < Θc (the first sample) a smooth peak P(Θ) = Pc + (P0 − Pc)(1 − Θ/Θc)² carries the rest of the
 /// normalisation (the diffraction peak), so the function is continuous and its series converges at side angles.
 pub fn moments_from_samples(angles_deg: &[f64], phase: &[f64], nmom: usize) -> Vec<f64> {
-    let (mus, wts) = gauss_legendre(2 * nmom + 200);
+    moments_from_samples_with(angles_deg, phase, nmom, &moment_quadrature(nmom))
+}
+
+/// Gauss–Legendre quadrature that resolves χ0..=`nmom` of a sampled phase function (2·nmom + 200 nodes).
+fn moment_quadrature(nmom: usize) -> (Vec<f64>, Vec<f64>) {
+    gauss_legendre(2 * nmom + 200)
+}
+
+/// [`moments_from_samples`] on a given quadrature (shared by all wavelengths of a table).
+fn moments_from_samples_with(
+    angles_deg: &[f64],
+    phase: &[f64],
+    nmom: usize,
+    (mus, wts): &(Vec<f64>, Vec<f64>),
+) -> Vec<f64> {
     let logp: Vec<f64> = phase.iter().map(|p| p.max(1e-12).ln()).collect();
     let theta_c = angles_deg[0].to_radians();
     let pc = phase[0];
@@ -118,20 +132,20 @@ pub fn moments_from_samples(angles_deg: &[f64], phase: &[f64], nmom: usize) -> V
             }
         })
         .collect();
-    let outside = 0.5 * p.iter().zip(&wts).map(|(a, w)| a * w).sum::<f64>();
+    let outside = 0.5 * p.iter().zip(wts).map(|(a, w)| a * w).sum::<f64>();
     // ½∫cone [Pc + (P0 − Pc)(1 − Θ/Θc)²] sinΘ dΘ ≈ Θc²/4 · (Pc + (P0 − Pc)/6) = 1 − outside
     let remainder = (1.0 - outside).max(0.0);
     let p0 = (pc + 6.0 * (4.0 * remainder / (theta_c * theta_c) - pc)).max(pc);
-    for (v, &mu) in p.iter_mut().zip(&mus) {
+    for (v, &mu) in p.iter_mut().zip(mus) {
         let th = mu.clamp(-1.0, 1.0).acos();
         if th < theta_c {
             let u = 1.0 - th / theta_c;
             *v = pc + (p0 - pc) * u * u;
         }
     }
-    let norm = 0.5 * p.iter().zip(&wts).map(|(a, w)| a * w).sum::<f64>();
+    let norm = 0.5 * p.iter().zip(wts).map(|(a, w)| a * w).sum::<f64>();
     let v: Vec<f64> = p.iter().map(|a| a / norm).collect();
-    legendre_moments(&v, &mus, &wts, 4.0 * PI, nmom)
+    legendre_moments(&v, mus, wts, 4.0 * PI, nmom)
 }
 
 /// 6S prints the phase function in a fixed-width field: forward values ≥ 100 overflow (`nan` or a truncated
@@ -175,20 +189,18 @@ fn moment_table(model: AerosolModel) -> &'static (Vec<f64>, Vec<Vec<f64>>) {
         let ph = t.column("phase_function_i", key).unwrap_or_default();
         let mut nodes: Vec<f64> = wl.clone();
         nodes.dedup();
-        let moments = nodes
-            .iter()
-            .map(|&l| {
-                let mut s: Vec<(f64, f64)> = wl
-                    .iter()
-                    .zip(ang.iter().zip(&ph))
-                    .filter(|(w, (a, _))| **w == l && **a >= PHASE_MIN_ANGLE_DEG - 1e-9)
-                    .map(|(_, (a, p))| (*a, *p))
-                    .collect();
-                s.sort_by(|a, b| a.0.total_cmp(&b.0));
-                let (a, p): (Vec<f64>, Vec<f64>) = forward_lobe_filtered(&s).into_iter().unzip();
-                moments_from_samples(&a, &p, N_MOMENTS)
-            })
-            .collect();
+        let quadrature = moment_quadrature(N_MOMENTS);
+        let moments = super::once_tables::par_map(&nodes, |&l| {
+            let mut s: Vec<(f64, f64)> = wl
+                .iter()
+                .zip(ang.iter().zip(&ph))
+                .filter(|(w, (a, _))| **w == l && **a >= PHASE_MIN_ANGLE_DEG - 1e-9)
+                .map(|(_, (a, p))| (*a, *p))
+                .collect();
+            s.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let (a, p): (Vec<f64>, Vec<f64>) = forward_lobe_filtered(&s).into_iter().unzip();
+            moments_from_samples_with(&a, &p, N_MOMENTS, &quadrature)
+        });
         (nodes, moments)
     })
 }

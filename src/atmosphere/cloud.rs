@@ -108,10 +108,7 @@ fn node_table(j: usize) -> &'static [DropletOptics] {
     static T: [OnceLock<Vec<DropletOptics>>; RADIUS_NODES] =
         [const { OnceLock::new() }; RADIUS_NODES];
     T[j].get_or_init(|| {
-        NODES_NM
-            .iter()
-            .map(|&l| droplet_optics(radius_node_um(j), VEFF, l))
-            .collect()
+        super::once_tables::par_map(&NODES_NM, |&l| droplet_optics(radius_node_um(j), VEFF, l))
     })
 }
 

@@ -199,38 +199,8 @@ pub fn s11(x: f64, m: Complex<f64>, mus: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Gauss–Legendre nodes and weights on [−1, 1] (Newton iteration on P_n).
-pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut x = vec![0.0; n];
-    let mut w = vec![0.0; n];
-    for i in 0..n {
-        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            let dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
-            let dz = p1 / dp;
-            z -= dz;
-            if dz.abs() < 1e-15 {
-                let (mut q0, mut q1) = (1.0, z);
-                for k in 2..=n {
-                    let q2 = ((2 * k - 1) as f64 * z * q1 - (k - 1) as f64 * q0) / k as f64;
-                    q0 = q1;
-                    q1 = q2;
-                }
-                let dq = n as f64 * (z * q1 - q0) / (z * z - 1.0);
-                w[i] = 2.0 / ((1.0 - z * z) * dq * dq);
-                break;
-            }
-        }
-        x[i] = z;
-    }
-    (x, w)
-}
+/// Gauss–Legendre nodes and weights on [−1, 1] (the discrete-ordinate solver's, nodes ascending).
+pub use chimes_rt::quadrature::gauss_legendre;
 
 /// Size-averaged optics plus the scattering-weighted S11/k² (µm² sr⁻¹ per particle) at `mus`.
 /// Above `x_cap` the phase-function shape of a sphere of size parameter `x_cap` is used (the large-particle

@@ -7,6 +7,7 @@ pub mod gas;
 pub mod layers;
 pub mod mie;
 pub mod model;
+pub mod once_tables;
 pub mod profiles;
 pub mod quantities;
 pub mod rayleigh;

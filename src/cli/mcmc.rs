@@ -102,31 +102,33 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     let s = &report.summary;
-    println!(
-        "{} walkers × {} steps ({} evaluations, {:.1} s); burn-in {}, thin {}, {} samples kept; acceptance {:.3}",
-        s.n_walkers,
-        s.n_steps,
-        report.evaluations,
-        report.wall_time_s,
-        s.burn_in,
-        s.thin,
-        s.samples_kept,
-        s.acceptance_mean
-    );
-    println!(
-        "{:<32} {:>12} {:>12} {:>12} {:>8}",
-        "parameter", "median", "-(16%)", "+(84%)", "tau"
-    );
-    for p in &s.parameters {
-        let tau = p.tau.map_or("-".to_string(), |t| format!("{t:.1}"));
+    if !common.quiet {
         println!(
-            "{:<32} {:>12.6} {:>12.3e} {:>12.3e} {:>8}",
-            p.name,
-            p.median,
-            p.median - p.q16,
-            p.q84 - p.median,
-            tau
+            "{} walkers × {} steps ({} evaluations, {:.1} s); burn-in {}, thin {}, {} samples kept; acceptance {:.3}",
+            s.n_walkers,
+            s.n_steps,
+            report.evaluations,
+            report.wall_time_s,
+            s.burn_in,
+            s.thin,
+            s.samples_kept,
+            s.acceptance_mean
         );
+        println!(
+            "{:<32} {:>12} {:>12} {:>12} {:>8}",
+            "parameter", "median", "-(16%)", "+(84%)", "tau"
+        );
+        for p in &s.parameters {
+            let tau = p.tau.map_or("-".to_string(), |t| format!("{t:.1}"));
+            println!(
+                "{:<32} {:>12.6} {:>12.3e} {:>12.3e} {:>8}",
+                p.name,
+                p.median,
+                p.median - p.q16,
+                p.q84 - p.median,
+                tau
+            );
+        }
     }
     if s.tau_status != "ok" {
         eprintln!("warning: {}", s.tau_status);
@@ -136,6 +138,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             common.out.display()
         );
     }
-    println!("wrote {}", common.out.display());
+    if !common.quiet {
+        println!("wrote {}", common.out.display());
+    }
     Ok(())
 }

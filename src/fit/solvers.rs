@@ -460,30 +460,66 @@ fn particle_swarm(ev: &Evaluator, cfg: &SolverConfig) -> Result<(bool, String)> 
     ))
 }
 
+/// L-BFGS in sigmoid space with central FD gradients. The cost tolerance is relative to the objective
+/// (an absolute one stopped on the flat floor of the degenerate Cw·R valley, eq. 25, well above the
+/// optimum), and the solver restarts from its best point with a fresh curvature memory until a restart
+/// improves the objective by less than `tolerance` relative.
 fn lbfgs(ev: &Evaluator, x0: &[f64], cfg: &SolverConfig) -> Result<(bool, String)> {
     let bounds = ev.problem.bounds();
     // A start on a bound maps to x = ±∞ where the sigmoid is flat: start 2 % of the range inside.
-    let inside: Vec<f64> = x0
+    let mut p: Vec<f64> = x0
         .iter()
         .zip(bounds)
         .map(|(&p, &(lo, hi))| p.clamp(lo + 0.02 * (hi - lo), hi - 0.02 * (hi - lo)))
         .collect();
-    let x = box_to_sigmoid(&inside, bounds);
-    let solver = LBFGS::new(MoreThuenteLineSearch::new(), 7)
-        .with_tolerance_cost(cfg.tolerance)
-        .map_err(from_argmin)?
-        .with_tolerance_grad(1e-12)
-        .map_err(from_argmin)?;
-    let res = Executor::new(SigmoidCost(ev), solver)
-        .configure(|s| s.param(x).max_iters(cfg.max_iters.min(200)))
-        .run();
-    match res {
-        Ok(res) => Ok(status_text(res.state().get_termination_status())),
-        // More–Thuente fails when it cannot find a decrease along the search direction: at a minimum
-        // this is convergence to the FD-noise floor, which the best evaluated point reflects.
-        Err(e) => Ok((false, format!("line search stopped: {}", from_argmin(e)))),
+    let mut best = ev.eval(&p)?;
+    let mut out = (false, String::new());
+    for k in 0..LBFGS_RESTARTS {
+        let solver = LBFGS::new(MoreThuenteLineSearch::new(), 7)
+            .with_tolerance_cost(cfg.tolerance * best.abs().max(1e-300))
+            .map_err(from_argmin)?
+            .with_tolerance_grad(1e-14)
+            .map_err(from_argmin)?;
+        let res = Executor::new(SigmoidCost(ev), solver)
+            .configure(|s| {
+                s.param(box_to_sigmoid(&p, bounds))
+                    .max_iters(cfg.max_iters.min(200))
+            })
+            .run();
+        let (c, q) = match res {
+            Ok(res) => {
+                let st = res.state();
+                out = status_text(st.get_termination_status());
+                match st.get_best_param() {
+                    Some(x) => (st.get_best_cost(), sigmoid_to_box(x, bounds)),
+                    None => (best, p.clone()),
+                }
+            }
+            // More–Thuente fails when it cannot find a decrease along the search direction: at a minimum
+            // this is convergence to the FD-noise floor; the restart from the best point decides.
+            Err(e) => {
+                out.1 = format!("line search stopped: {}", from_argmin(e));
+                let (c, q) = ev.best();
+                if c <= best { (c, q) } else { (best, p.clone()) }
+            }
+        };
+        let improved = best - c;
+        if c <= best {
+            best = c;
+            p = q;
+        }
+        out.1 = format!("{} (after {k} restart(s))", out.1);
+        // converged: a fresh restart from the best point no longer improves it
+        out.0 = improved <= cfg.tolerance.max(1e-14) * best.abs().max(1e-300);
+        if out.0 {
+            break;
+        }
     }
+    Ok(out)
 }
+
+/// Fresh-memory restarts of [`lbfgs`] at most.
+const LBFGS_RESTARTS: usize = 4;
 
 /// Projected Levenberg–Marquardt on r(p) = (model − measured)/σ with parameters scaled by their range.
 fn levenberg_marquardt(ev: &Evaluator, x0: &[f64], cfg: &SolverConfig) -> Result<(bool, String)> {

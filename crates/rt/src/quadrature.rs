@@ -11,6 +11,8 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
         // Initial guess (Tricomi), then Newton on P_n.
         let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (nf + 0.5)).cos();
         let mut dp = 1.0;
+        // Newton converges quadratically from Tricomi's guess (4–6 steps); stop at the rounding level
+        // (|dz| below a few ulps: asking for 1e-16 made large n run all 100 iterations near z = ±1).
         for _ in 0..100 {
             let (mut p0, mut p1) = (1.0, z);
             for k in 2..=n {
@@ -30,7 +32,7 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
             dp = nf * (z * pn - pnm1) / (z * z - 1.0);
             let dz = pn / dp;
             z -= dz;
-            if dz.abs() < 1e-16 {
+            if dz.abs() <= 4.0 * f64::EPSILON * z.abs().max(1e-3) {
                 break;
             }
         }
