@@ -3,6 +3,19 @@
 mod cli_common;
 use cli_common::{assert_error, chimes, write};
 
+/// `chimes convolve SPEC --bands hyspex [EXTRA…] --out /tmp/never.csv` (the bad-input cases never write).
+fn convolve_hyspex(spec: &str, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["convolve", spec, "--bands", "hyspex"];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--out", "/tmp/never.csv"]);
+    chimes(&args)
+}
+
+/// `chimes bands --envi HDR`.
+fn bands_envi(hdr: &str) -> std::process::Output {
+    chimes(&["bands", "--envi", hdr])
+}
+
 const HDR: &str = "ENVI\nsamples = 2\nlines = 1\nbands = 3\nheader offset = 0\ndata type = 4\ninterleave = bsq\nbyte order = 0\n";
 
 #[test]
@@ -80,17 +93,14 @@ fn malformed_envi_header_names_file_and_key() {
         "bad.hdr",
         &HDR.replace("interleave = bsq", "interleave = zigzag"),
     );
-    assert_error(
-        &chimes(&["bands", "--envi", &h]),
-        &["bad.hdr", "interleave", "zigzag"],
-    );
+    assert_error(&bands_envi(&h), &["bad.hdr", "interleave", "zigzag"]);
     let h = write(
         dir.path(),
         "nolist.hdr",
         &format!("{HDR}wavelength = {{400, 500, 600\n"),
     );
     assert_error(
-        &chimes(&["bands", "--envi", &h]),
+        &bands_envi(&h),
         &["nolist.hdr", "wavelength", "unterminated"],
     );
     let h = write(
@@ -107,7 +117,7 @@ fn malformed_envi_header_names_file_and_key() {
         "nofwhm.hdr",
         &format!("{HDR}wavelength = {{400, 500, 600}}\n"),
     );
-    assert_error(&chimes(&["bands", "--envi", &h]), &["nofwhm.hdr", "fwhm"]);
+    assert_error(&bands_envi(&h), &["nofwhm.hdr", "fwhm"]);
     assert!(
         chimes(&["bands", "--envi", &h, "--fwhm", "10"])
             .status
@@ -126,7 +136,7 @@ fn wrong_units_are_refused() {
         ),
     );
     assert_error(
-        &chimes(&["bands", "--envi", &h]),
+        &bands_envi(&h),
         &["units.hdr", "wavelength units", "Wavenumber"],
     );
     let s = write(
@@ -135,14 +145,7 @@ fn wrong_units_are_refused() {
         "wavelength_mm,reflectance\n0.4,0.1\n0.5,0.2\n",
     );
     assert_error(
-        &chimes(&[
-            "convolve",
-            &s,
-            "--bands",
-            "hyspex",
-            "--out",
-            "/tmp/never.csv",
-        ]),
+        &convolve_hyspex(&s, &[]),
         &["mm.csv", "no wavelength column", "wavelength_mm"],
     );
     let t = write(dir.path(), "bt.csv", "centre_mm,fwhm_nm\n500,5\n");
@@ -161,14 +164,7 @@ fn nan_in_data_names_the_line_and_column() {
         "# c\nwavelength_nm,radiance_w_m2_sr_um\n400,1\n401,NaN\n402,1\n",
     );
     assert_error(
-        &chimes(&[
-            "convolve",
-            &s,
-            "--bands",
-            "hyspex",
-            "--out",
-            "/tmp/never.csv",
-        ]),
+        &convolve_hyspex(&s, &[]),
         &["nan.csv", "line 4", "radiance_w_m2_sr_um"],
     );
     let t = write(
@@ -185,10 +181,7 @@ fn nan_in_data_names_the_line_and_column() {
         "nanw.hdr",
         &format!("{HDR}wavelength = {{400, nan, 600}}\n"),
     );
-    assert_error(
-        &chimes(&["bands", "--envi", &h]),
-        &["nanw.hdr", "wavelength", "item 2"],
-    );
+    assert_error(&bands_envi(&h), &["nanw.hdr", "wavelength", "item 2"]);
 }
 
 #[test]
@@ -200,7 +193,7 @@ fn mismatched_band_counts_are_refused() {
         &format!("{HDR}wavelength = {{400, 500}}\n"),
     );
     assert_error(
-        &chimes(&["bands", "--envi", &h]),
+        &bands_envi(&h),
         &["count.hdr", "wavelength", "2 values for 3 bands"],
     );
     let h = write(
@@ -209,7 +202,7 @@ fn mismatched_band_counts_are_refused() {
         &format!("{HDR}wavelength = {{400, 500, 600}}\nfwhm = {{5, 5, 5, 5}}\n"),
     );
     assert_error(
-        &chimes(&["bands", "--envi", &h]),
+        &bands_envi(&h),
         &["fcount.hdr", "fwhm", "4 values for 3 bands"],
     );
     let s = write(
@@ -218,14 +211,7 @@ fn mismatched_band_counts_are_refused() {
         "wavelength_nm,r\n400,1\n401,2,3\n",
     );
     assert_error(
-        &chimes(&[
-            "convolve",
-            &s,
-            "--bands",
-            "hyspex",
-            "--out",
-            "/tmp/never.csv",
-        ]),
+        &convolve_hyspex(&s, &[]),
         &["ragged.csv", "line 3", "3 fields"],
     );
     // A cube whose data file is shorter than the header says.
@@ -246,14 +232,7 @@ fn spectrum_not_covering_the_bands_names_the_band() {
         "wavelength_nm,reflectance\n400,0.1\n1000,0.2\n",
     );
     assert_error(
-        &chimes(&[
-            "convolve",
-            &s,
-            "--bands",
-            "hyspex",
-            "--out",
-            "/tmp/never.csv",
-        ]),
+        &convolve_hyspex(&s, &[]),
         &["vis.csv", "band 164", "covers 99.6 %"],
     );
     let s2 = write(
@@ -262,16 +241,7 @@ fn spectrum_not_covering_the_bands_names_the_band() {
         "wavelength_nm,reflectance\n300,0.1\n2600,0.2\n",
     );
     assert_error(
-        &chimes(&[
-            "convolve",
-            &s2,
-            "--bands",
-            "hyspex",
-            "--column",
-            "radiance",
-            "--out",
-            "/tmp/never.csv",
-        ]),
+        &convolve_hyspex(&s2, &["--column", "radiance"]),
         &["cols.csv", "radiance", "no such column"],
     );
 }
