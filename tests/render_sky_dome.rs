@@ -3,13 +3,13 @@
 //! cube with its degree of polarisation, and a flat homogeneous Lambertian scene under it still equals the
 //! band-level eq. 11 of the same atmosphere within the Monte Carlo error (the dome's cosine integral is the
 //! diffuse irradiance).
+mod cli_common;
 use chimes::atmosphere::AtmosphereConfig;
 use chimes::atmosphere::config::AerosolModel;
 use chimes::bands::BandSet;
 use chimes::io::envi::EnviCube;
 use chimes_renderer::sky::direction_from_angles;
 use std::path::Path;
-use std::process::Command;
 
 const BANDS: [f64; 4] = [450.0, 550.0, 660.0, 870.0];
 const RHO: f64 = 0.3;
@@ -69,12 +69,13 @@ fn model_sky_dome_is_anisotropic_polarised_and_keeps_eq11() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = write_inputs(dir.path());
     let out = dir.path().join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_chimes"))
-        .args(["render", dir.path().join("scene.toml").to_str().unwrap()])
-        .args(["--out", out.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    cli_common::chimes_ok(&[
+        "render",
+        dir.path().join("scene.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
 
     // The dome as written: 9 zenith lines × 24 azimuth samples × 4 bands.
     let dome = EnviCube::open(out.join("sky_dome.hdr")).unwrap();
