@@ -32,7 +32,7 @@ fn scenario(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(src.join("fit.toml"))
         .unwrap()
         .replace(
-            "lut_nodes = 17",
+            "lut_tolerance = 2e-4",
             "lut_nodes = 5\nlut_test_points = 4\ncache_dir = \"cache\"",
         )
         + EXTRA;

@@ -99,16 +99,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.quiet {
         println!("model: {}", sc.problem.model().describe());
         if let Some(l) = &sc.lut {
-            let e = l.error.as_ref();
+            let mid = if l.midpoint_error.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; midpoint error per axis of the {:?} grid [{}] (tolerance {:.1e})",
+                    l.verified_nodes.as_ref().unwrap_or(&l.nodes),
+                    l.midpoint_error
+                        .iter()
+                        .map(|e| format!("{e:.2e}"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    l.tolerance.unwrap_or(f64::NAN)
+                )
+            };
             println!(
-                "LUT {:?} nodes ({}, {:.2} s): interpolation error vs direct model at {} random points: max {:.3e} relative, rms {:.3e}",
+                "LUT {:?} nodes over {} ({}, {} direct evaluations in {:.2} s{mid})",
                 l.nodes,
+                l.axes.join(" × "),
                 if l.from_cache { "from cache" } else { "built" },
+                l.evaluations,
                 l.build_time_s,
-                e.map_or(0, |e| e.test_points),
-                e.map_or(f64::NAN, |e| e.max_relative),
-                e.map_or(f64::NAN, |e| e.rms_relative),
             );
+            if let Some(e) = &l.error {
+                println!(
+                    "LUT interpolation error vs the direct model at {} random points (bands in use): max {:.3e} relative, rms {:.3e}",
+                    e.test_points, e.max_relative, e.rms_relative
+                );
+            }
         }
     }
     let result = run_fit(&sc.problem, &solver, !args.quiet)?;
@@ -152,6 +170,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         for w in &report.identifiability.warnings {
             println!("warning: {w}");
         }
+        println!(
+            "wall time {:.2} s including set-up, identifiability and outputs",
+            t0.elapsed().as_secs_f64()
+        );
         println!("wrote {}", out.display());
     }
     Ok(())

@@ -1,14 +1,23 @@
 //! A look-up table of panel band radiance over the free parameters, built once from the direct forward
-//! model and interpolated (tensor-product Catmull–Rom cubic, C¹, linear ghost nodes at the edges).
-//! Its interpolation error is measured against the direct model at seeded random points and reported.
-//! Tables are cached on disk under a key that hashes every input of the model (see [`LutModel::build_or_load`]).
+//! model and interpolated (tensor-product Catmull–Rom cubic, C¹, linear ghost nodes at the edges) on a
+//! uniform grid of physics-led coordinates ([`super::lut_axes`]: ln δ of eq. 25 and R within the box
+//! for a free (Cw, R) pair).
+//!
+//! Node counts come from a measured criterion ([`NodeRule::Adaptive`]): the direct model is evaluated at
+//! the midpoints between neighbouring nodes along each axis, and an axis whose largest relative error
+//! there exceeds the tolerance is refined by halving its spacing — the midpoints just evaluated become
+//! its new nodes, so no evaluation is wasted. Nodes are solved in parallel (rayon). The interpolation
+//! error is also measured against the direct model at seeded random points on every load, and reported.
+//! Tables are cached on disk under a key that hashes every input (see [`LutModel::build_or_load`]).
 use super::forward::PanelForwardModel;
+use super::lut_axes::LutCoords;
 use crate::error::{ChimesError, Result};
 use crate::io::atomic::write_atomic;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -25,31 +34,66 @@ pub struct LutError {
     pub max_abs_w_m2_sr_um: f64,
 }
 
+/// How the node counts are chosen.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NodeRule {
+    /// These counts per axis (`[forward] lut_nodes`).
+    Fixed(Vec<usize>),
+    /// Start from `start` nodes per axis and halve the spacing of every axis whose largest relative error
+    /// at the midpoints between nodes exceeds `tolerance`, up to `max_nodes` per axis.
+    Adaptive {
+        start: Vec<usize>,
+        tolerance: f64,
+        max_nodes: usize,
+    },
+}
+
 /// How a LUT came to be (for the report).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LutInfo {
-    /// Nodes per parameter.
+    /// Nodes per axis.
     pub nodes: Vec<usize>,
+    /// What each axis holds (`ln δ (eq. 25)`, `cloud.thickness_km within the box at δ`, …).
+    #[serde(default)]
+    pub axes: Vec<String>,
+    /// Midpoint tolerance of an adaptive table.
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+    /// Largest relative error against the direct model at the midpoints between neighbouring nodes along
+    /// each axis (the refinement criterion), measured when the table was built, over the bands the
+    /// objective uses.
+    #[serde(default)]
+    pub midpoint_error: Vec<f64>,
+    /// Nodes of the grid whose midpoint error that is, when the table then took those midpoints as
+    /// nodes (so its own error is below it).
+    #[serde(default)]
+    pub verified_nodes: Option<Vec<usize>>,
+    /// Direct-model evaluations the build took (nodes and midpoints).
+    #[serde(default)]
+    pub evaluations: usize,
     /// Hex SHA-256 cache key.
     pub key: String,
     /// Cache file, if any.
     pub path: Option<PathBuf>,
     /// True when read from the cache instead of built.
     pub from_cache: bool,
-    /// Build time, s (0 when from the cache).
+    /// Build time, s (of the original build when read from the cache).
     pub build_time_s: f64,
-    /// Measured interpolation error.
+    /// Interpolation error at random points, measured against the direct model on this load.
     pub error: Option<LutError>,
 }
 
 /// The LUT forward model.
 pub struct LutModel {
     names: Vec<String>,
-    bounds: Vec<(f64, f64)>,
+    coords: LutCoords,
     nodes: Vec<usize>,
     n_panels: usize,
     n_bands: usize,
     values: Vec<f64>,
+    /// Outputs the errors are measured over (all when empty).
+    used: Vec<bool>,
     info: LutInfo,
     /// Fixed (not free) parameters of the direct model the table was made from, as
     /// [`PanelForwardModel::fixed_param`] reports them.
@@ -59,13 +103,18 @@ pub struct LutModel {
 /// Fixed parameters a LUT remembers from its direct model (used by the identifiability report).
 const REMEMBERED_FIXED: [&str; 1] = [super::identifiability::REFF];
 
-const MAGIC: &[u8; 10] = b"CHIMESLUT1";
+const MAGIC: &[u8; 10] = b"CHIMESLUT2";
 const MAX_DIM: usize = 6;
+/// Halvings of an axis spacing at most (the refinement lattice's resolution).
+const MAX_LEVEL: u32 = 8;
 
-/// Catmull–Rom weights of the 4 nodes i−1..i+2 around `t` ∈ [0, 1], with ghost nodes −1 and n folded
-/// into their neighbours by linear extrapolation (f₋₁ = 2f₀ − f₁). Returns (node, weight) pairs.
-fn axis_weights(x: f64, lo: f64, hi: f64, n: usize) -> [(usize, f64); 4] {
-    let u = ((x - lo) / (hi - lo) * (n - 1) as f64).clamp(0.0, (n - 1) as f64);
+/// Catmull–Rom weights of the 4 nodes i−1..i+2 around unit coordinate `u` ∈ [0, 1] on `n` nodes. The
+/// ghost node beyond an edge is the cubic (quadratic, linear for fewer nodes) extrapolation of the nearest
+/// four, so the edge cells keep the interior's O(h⁴) accuracy (a linear ghost made them O(h²), which the
+/// midpoint criterion then refined needlessly) and the interpolant stays C¹.
+/// Returns (node, weight) pairs over a window of at most 4 nodes.
+fn axis_weights(u: f64, n: usize) -> [(usize, f64); 4] {
+    let u = (u * (n - 1) as f64).clamp(0.0, (n - 1) as f64);
     let i = (u.floor() as usize).min(n - 2);
     let t = u - i as f64;
     let (t2, t3) = (t * t, t * t * t);
@@ -75,33 +124,204 @@ fn axis_weights(x: f64, lo: f64, hi: f64, n: usize) -> [(usize, f64); 4] {
         0.5 * (-3.0 * t3 + 4.0 * t2 + t),
         0.5 * (t3 - t2),
     ];
-    let mut out = [(i, w[1]), (i + 1, w[2]), (i, 0.0), (i + 1, 0.0)];
-    // node i−1
-    if i >= 1 {
-        out[2] = (i - 1, w[0]);
+    let m = n.min(4);
+    let ghost: &[f64] = match m {
+        2 => &[2.0, -1.0],
+        3 => &[3.0, -3.0, 1.0],
+        _ => &[4.0, -6.0, 4.0, -1.0],
+    };
+    let base = if n >= 4 {
+        i.saturating_sub(1).min(n - 4)
     } else {
-        out[0].1 += 2.0 * w[0];
-        out[1].1 -= w[0];
+        0
+    };
+    let mut acc = [0.0; 4];
+    for (k, &wk) in w.iter().enumerate() {
+        let node = i as isize - 1 + k as isize;
+        if node < 0 {
+            for (j, c) in ghost.iter().enumerate() {
+                acc[j - base] += wk * c;
+            }
+        } else if node as usize >= n {
+            for (j, c) in ghost.iter().enumerate() {
+                acc[n - 1 - j - base] += wk * c;
+            }
+        } else {
+            acc[node as usize - base] += wk;
+        }
     }
-    // node i+2
-    if i + 2 < n {
-        out[3] = (i + 2, w[3]);
-    } else {
-        out[1].1 += 2.0 * w[3];
-        out[0].1 -= w[3];
+    let mut out = [(base, 0.0); 4];
+    for j in 0..m {
+        out[j] = (base + j, acc[j]);
     }
     out
 }
 
+/// Tensor-product interpolation of node rows `values` (`n_out` each, row-major over `nodes`) at `u`.
+fn interpolate(nodes: &[usize], values: &[f64], n_out: usize, u: &[f64], out: &mut [f64]) {
+    let d = nodes.len();
+    let mut w = [[(0usize, 0.0f64); 4]; MAX_DIM];
+    for j in 0..d {
+        w[j] = axis_weights(u[j], nodes[j]);
+    }
+    out[..n_out].fill(0.0);
+    for c in 0..4usize.pow(d as u32) {
+        let (mut idx, mut weight, mut cc) = (0usize, 1.0f64, c);
+        for j in 0..d {
+            let (node, wj) = w[j][cc % 4];
+            cc /= 4;
+            weight *= wj;
+            idx = idx * nodes[j] + node;
+        }
+        if weight == 0.0 {
+            continue;
+        }
+        let row = &values[idx * n_out..(idx + 1) * n_out];
+        for (o, v) in out[..n_out].iter_mut().zip(row) {
+            *o += weight * v;
+        }
+    }
+}
+
+/// Running comparison of LUT against direct radiance.
+#[derive(Default)]
+struct Discrepancy {
+    max_rel: f64,
+    sum2: f64,
+    count: usize,
+    max_abs: f64,
+}
+
+impl Discrepancy {
+    /// Accumulate the outputs `used` marks (all when empty).
+    fn add(&mut self, direct: &[f64], lut: &[f64], used: &[bool]) {
+        for (k, (a, b)) in direct.iter().zip(lut).enumerate() {
+            if !used.is_empty() && !used[k] {
+                continue;
+            }
+            let e = (b - a).abs();
+            self.max_abs = self.max_abs.max(e);
+            if a.abs() > 1e-6 {
+                let r = e / a.abs();
+                self.max_rel = self.max_rel.max(r);
+                self.sum2 += r * r;
+                self.count += 1;
+            }
+        }
+    }
+}
+
+/// A point of the refinement lattice: per axis an index at the finest resolution
+/// (`(start − 1)·2^MAX_LEVEL` intervals).
+type Key = [u32; MAX_DIM];
+
+/// Direct-model rows at lattice points, evaluated in parallel as needed.
+struct Evaluated<'a> {
+    inner: &'a dyn PanelForwardModel,
+    coords: &'a LutCoords,
+    start: Vec<usize>,
+    rows: HashMap<Key, Vec<f64>>,
+}
+
+impl Evaluated<'_> {
+    fn unit(&self, k: &Key) -> Vec<f64> {
+        (0..self.start.len())
+            .map(|j| k[j] as f64 / (((self.start[j] - 1) as u64) << MAX_LEVEL) as f64)
+            .collect()
+    }
+
+    /// Evaluate every key not yet known (in parallel; deterministic whatever the thread count).
+    fn ensure(&mut self, keys: &[Key]) -> Result<()> {
+        let mut todo: Vec<Key> = keys
+            .iter()
+            .filter(|k| !self.rows.contains_key(*k))
+            .copied()
+            .collect();
+        todo.sort_unstable();
+        todo.dedup();
+        let n_out = self.inner.n_panels() * self.inner.n_bands();
+        let rows = todo
+            .par_iter()
+            .map_init(
+                || vec![0.0; self.inner.scratch_len()],
+                |scratch, k| {
+                    let p = self.coords.from_unit(&self.unit(k));
+                    let mut out = vec![0.0; n_out];
+                    self.inner.band_radiance_into(&p, scratch, &mut out)?;
+                    if out.iter().any(|v| !v.is_finite()) {
+                        return Err(ChimesError::Numerical(format!(
+                            "LUT node {p:?} gave a non-finite radiance"
+                        )));
+                    }
+                    Ok(out)
+                },
+            )
+            .collect::<Result<Vec<_>>>()?;
+        self.rows.extend(todo.into_iter().zip(rows));
+        Ok(())
+    }
+
+    /// Keys of the grid with `levels`, row-major.
+    fn grid_keys(&self, levels: &[u32]) -> Vec<Key> {
+        let d = self.start.len();
+        let n: Vec<usize> = (0..d).map(|j| nodes_at(self.start[j], levels[j])).collect();
+        let total: usize = n.iter().product();
+        (0..total)
+            .map(|mut c| {
+                let mut k = [0u32; MAX_DIM];
+                for j in (0..d).rev() {
+                    k[j] = ((c % n[j]) as u32) << (MAX_LEVEL - levels[j]);
+                    c /= n[j];
+                }
+                k
+            })
+            .collect()
+    }
+
+    /// Midpoints between neighbouring nodes along axis `j` of the grid with `levels`.
+    fn midpoint_keys(&self, levels: &[u32], j: usize) -> Vec<Key> {
+        let step = 1u32 << (MAX_LEVEL - levels[j]);
+        self.grid_keys(levels)
+            .into_iter()
+            .filter(|k| k[j] / step + 1 < nodes_at(self.start[j], levels[j]) as u32)
+            .map(|mut k| {
+                k[j] += step / 2;
+                k
+            })
+            .collect()
+    }
+
+    fn table(&self, levels: &[u32]) -> Vec<f64> {
+        self.grid_keys(levels)
+            .iter()
+            .flat_map(|k| self.rows[k].iter().copied())
+            .collect()
+    }
+}
+
+/// Nodes of an axis that starts with `start` nodes after `level` halvings of its spacing.
+fn nodes_at(start: usize, level: u32) -> usize {
+    ((start - 1) << level) + 1
+}
+
 impl LutModel {
-    /// Build by evaluating `inner` at every node (in parallel). `nodes[i] ≥ 2` per parameter.
+    /// Build by evaluating `inner` at the nodes chosen by `rule` on the axes `coords` (in parallel).
+    ///
+    /// `used` marks the outputs (panel-major, `p * n_bands + b`) the objective uses; the errors are
+    /// measured over those (all outputs when empty): a band left out of the fit (a saturated absorption
+    /// band with near-zero radiance) must not drive the node count.
     pub fn build(
         inner: &dyn PanelForwardModel,
-        bounds: &[(f64, f64)],
-        nodes: &[usize],
+        coords: &LutCoords,
+        rule: &NodeRule,
+        used: &[bool],
     ) -> Result<Self> {
         let d = inner.param_names().len();
-        if d == 0 || d > MAX_DIM || bounds.len() != d || nodes.len() != d {
+        let start = match rule {
+            NodeRule::Fixed(n) => n.clone(),
+            NodeRule::Adaptive { start, .. } => start.clone(),
+        };
+        if d == 0 || d > MAX_DIM || coords.dim() != d || start.len() != d {
             return Err(ChimesError::invalid(
                 "forward.lut_nodes",
                 format!(
@@ -109,55 +329,105 @@ impl LutModel {
                 ),
             ));
         }
-        if let Some(i) = nodes.iter().position(|&n| n < 2) {
+        if let Some(i) = start.iter().position(|&n| !(2..=1 << 16).contains(&n)) {
             return Err(ChimesError::invalid(
                 "forward.lut_nodes",
-                format!("parameter {} needs ≥ 2 nodes", i + 1),
+                format!("parameter {} needs 2 to 65536 nodes", i + 1),
             ));
         }
         let t0 = Instant::now();
-        let n_out = inner.n_panels() * inner.n_bands();
-        let total: usize = nodes.iter().product();
-        let mut values = vec![0.0; total * n_out];
-        let node_point = |mut k: usize| -> Vec<f64> {
-            let mut p = vec![0.0; d];
-            for j in (0..d).rev() {
-                let n = nodes[j];
-                let (lo, hi) = bounds[j];
-                p[j] = lo + (hi - lo) * (k % n) as f64 / (n - 1) as f64;
-                k /= n;
-            }
-            p
+        let mut ev = Evaluated {
+            inner,
+            coords,
+            start: start.clone(),
+            rows: HashMap::new(),
         };
-        values
-            .par_chunks_mut(n_out)
-            .enumerate()
-            .try_for_each(|(k, out)| {
-                let mut scratch = vec![0.0; inner.scratch_len()];
-                inner.band_radiance_into(&node_point(k), &mut scratch, out)
-            })?;
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(ChimesError::Numerical(format!(
-                "LUT node {:?} gave a non-finite radiance",
-                node_point(i / n_out)
-            )));
+        let mut levels = vec![0u32; d];
+        let mut midpoint_error = Vec::new();
+        let mut tolerance = None;
+        let mut verified_nodes: Option<Vec<usize>> = None;
+        let n_out = inner.n_panels() * inner.n_bands();
+        if let NodeRule::Adaptive {
+            tolerance: tol,
+            max_nodes,
+            ..
+        } = rule
+        {
+            tolerance = Some(*tol);
+            loop {
+                let nodes: Vec<usize> = (0..d).map(|j| nodes_at(start[j], levels[j])).collect();
+                let mut keys = ev.grid_keys(&levels);
+                let mids: Vec<Vec<Key>> = (0..d).map(|j| ev.midpoint_keys(&levels, j)).collect();
+                keys.extend(mids.iter().flatten());
+                ev.ensure(&keys)?;
+                let values = ev.table(&levels);
+                let mut lut = vec![0.0; n_out];
+                midpoint_error = mids
+                    .iter()
+                    .map(|m| {
+                        let mut e = Discrepancy::default();
+                        for k in m {
+                            interpolate(&nodes, &values, n_out, &ev.unit(k), &mut lut);
+                            e.add(&ev.rows[k], &lut, used);
+                        }
+                        e.max_rel
+                    })
+                    .collect();
+                let mut refined = false;
+                for j in 0..d {
+                    if midpoint_error[j] > *tol
+                        && levels[j] < MAX_LEVEL
+                        && nodes_at(start[j], levels[j] + 1) <= *max_nodes
+                    {
+                        levels[j] += 1;
+                        refined = true;
+                    }
+                }
+                if !refined {
+                    break;
+                }
+            }
+            // The verified midpoints are direct-model values: an axis whose midpoints exist at every
+            // node of the others becomes twice as fine at no cost (its error then well below the
+            // verified bound, O(h⁴)); the reported midpoint error stays that of the verified grid.
+            for j in 0..d {
+                let mut finer = levels.clone();
+                finer[j] += 1;
+                if levels[j] < MAX_LEVEL
+                    && ev.grid_keys(&finer).iter().all(|k| ev.rows.contains_key(k))
+                {
+                    verified_nodes = Some(verified_nodes.unwrap_or_else(|| {
+                        (0..d).map(|k| nodes_at(start[k], levels[k])).collect()
+                    }));
+                    levels = finer;
+                }
+            }
+        } else {
+            ev.ensure(&ev.grid_keys(&levels))?;
         }
+        let nodes: Vec<usize> = (0..d).map(|j| nodes_at(start[j], levels[j])).collect();
         Ok(Self {
             names: inner.param_names().to_vec(),
-            bounds: bounds.to_vec(),
-            nodes: nodes.to_vec(),
+            coords: coords.clone(),
+            values: ev.table(&levels),
+            used: used.to_vec(),
             n_panels: inner.n_panels(),
             n_bands: inner.n_bands(),
-            values,
             fixed: Vec::new(),
             info: LutInfo {
-                nodes: nodes.to_vec(),
+                axes: coords.axis_names(inner.param_names()),
+                tolerance,
+                midpoint_error,
+                verified_nodes,
+                evaluations: ev.rows.len(),
+                nodes: nodes.clone(),
                 key: String::new(),
                 path: None,
                 from_cache: false,
                 build_time_s: t0.elapsed().as_secs_f64(),
                 error: None,
             },
+            nodes,
         })
     }
 
@@ -166,7 +436,8 @@ impl LutModel {
         &self.info
     }
 
-    /// Measure the interpolation error against `inner` at `n` seeded random points inside the box.
+    /// Measure the interpolation error against `inner` at `n` seeded random points inside the box (the
+    /// direct evaluations run in parallel; the points do not depend on the thread count).
     pub fn measure_error(
         &mut self,
         inner: &dyn PanelForwardModel,
@@ -174,84 +445,94 @@ impl LutModel {
         seed: u64,
     ) -> Result<LutError> {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let points: Vec<Vec<f64>> = (0..n)
+            .map(|_| {
+                self.coords
+                    .bounds
+                    .iter()
+                    .map(|&(lo, hi)| rng.random_range(lo..hi))
+                    .collect()
+            })
+            .collect();
         let n_out = self.n_panels * self.n_bands;
-        let (mut direct, mut lut) = (vec![0.0; n_out], vec![0.0; n_out]);
-        let mut scratch = vec![0.0; inner.scratch_len().max(self.scratch_len())];
-        let (mut max_rel, mut sum2, mut count, mut max_abs) = (0.0f64, 0.0, 0usize, 0.0f64);
-        for _ in 0..n {
-            let p: Vec<f64> = self
-                .bounds
-                .iter()
-                .map(|&(lo, hi)| rng.random_range(lo..hi))
-                .collect();
-            inner.band_radiance_into(&p, &mut scratch, &mut direct)?;
-            self.band_radiance_into(&p, &mut scratch, &mut lut)?;
-            for (a, b) in direct.iter().zip(&lut) {
-                let e = (b - a).abs();
-                max_abs = max_abs.max(e);
-                if a.abs() > 1e-6 {
-                    let r = e / a.abs();
-                    max_rel = max_rel.max(r);
-                    sum2 += r * r;
-                    count += 1;
-                }
-            }
+        let pairs = points
+            .par_iter()
+            .map_init(
+                || vec![0.0; inner.scratch_len().max(self.scratch_len())],
+                |scratch, p| -> Result<(Vec<f64>, Vec<f64>)> {
+                    let (mut direct, mut lut) = (vec![0.0; n_out], vec![0.0; n_out]);
+                    inner.band_radiance_into(p, scratch, &mut direct)?;
+                    self.band_radiance_into(p, scratch, &mut lut)?;
+                    Ok((direct, lut))
+                },
+            )
+            .collect::<Result<Vec<_>>>()?;
+        let mut e = Discrepancy::default();
+        for (direct, lut) in &pairs {
+            e.add(direct, lut, &self.used);
         }
         let err = LutError {
             test_points: n,
-            max_relative: max_rel,
-            rms_relative: (sum2 / count.max(1) as f64).sqrt(),
-            max_abs_w_m2_sr_um: max_abs,
+            max_relative: e.max_rel,
+            rms_relative: (e.sum2 / e.count.max(1) as f64).sqrt(),
+            max_abs_w_m2_sr_um: e.max_abs,
         };
         self.info.error = Some(err.clone());
         Ok(err)
     }
 
     /// SHA-256 key over every input of the table: `key_material` (the serialised atmosphere, panels and
-    /// sensor), the model description, names, bounds, nodes and the chimes version.
+    /// sensor), the model description, names, axes, node rule and the chimes version.
     pub fn cache_key(
         inner: &dyn PanelForwardModel,
-        bounds: &[(f64, f64)],
-        nodes: &[usize],
+        coords: &LutCoords,
+        rule: &NodeRule,
         key_material: &str,
+        used: &[bool],
     ) -> String {
         let mut h = Sha256::new();
         h.update(env!("CARGO_PKG_VERSION").as_bytes());
+        h.update(MAGIC);
         h.update(key_material.as_bytes());
         h.update(inner.describe().as_bytes());
         for n in inner.param_names() {
             h.update(n.as_bytes());
             h.update(b"\0");
         }
-        for (lo, hi) in bounds {
-            h.update(lo.to_le_bytes());
-            h.update(hi.to_le_bytes());
-        }
-        for n in nodes {
-            h.update((*n as u64).to_le_bytes());
+        h.update(serde_json::to_string(coords).unwrap_or_default().as_bytes());
+        h.update(serde_json::to_string(rule).unwrap_or_default().as_bytes());
+        // the used bands decide the node counts of an adaptive table
+        if matches!(rule, NodeRule::Adaptive { .. }) {
+            h.update(
+                used.iter()
+                    .map(|&u| if u { b'1' } else { b'0' })
+                    .collect::<Vec<u8>>(),
+            );
         }
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }
 
-    /// Load the table for this key from `cache_dir` or build (and store) it; the error is measured in both
-    /// cases at `test_points` random points.
+    /// Load the table for this key from `cache_dir` or build (and store) it; the error at `test_points`
+    /// random points is measured against `inner` in both cases.
     pub fn build_or_load(
         inner: &dyn PanelForwardModel,
-        bounds: &[(f64, f64)],
-        nodes: &[usize],
+        coords: &LutCoords,
+        rule: &NodeRule,
         cache_dir: Option<&Path>,
         key_material: &str,
         test_points: usize,
+        used: &[bool],
     ) -> Result<Self> {
-        let key = Self::cache_key(inner, bounds, nodes, key_material);
+        let key = Self::cache_key(inner, coords, rule, key_material, used);
         let path = cache_dir.map(|d| d.join(format!("lut-{}.bin", &key[..16])));
         let mut lut = match path.as_deref().filter(|p| p.exists()) {
-            Some(p) => match Self::load(p, &key, inner, bounds) {
+            Some(p) => match Self::load(p, &key, inner, coords) {
                 Ok(l) => l,
-                Err(_) => Self::build(inner, bounds, nodes)?, // stale or foreign file: rebuild
+                Err(_) => Self::build(inner, coords, rule, used)?, // stale or foreign file: rebuild
             },
-            None => Self::build(inner, bounds, nodes)?,
+            None => Self::build(inner, coords, rule, used)?,
         };
+        lut.used = used.to_vec();
         lut.info.key = key;
         lut.info.path = path.clone();
         lut.fixed = REMEMBERED_FIXED
@@ -265,17 +546,15 @@ impl LutModel {
         Ok(lut)
     }
 
-    /// Write the table (atomically).
+    /// Write the table (atomically): magic, key, the build record as JSON, the node rows.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let mut b = Vec::with_capacity(self.values.len() * 8 + 256);
+        let record = serde_json::to_vec(&Stored::of(self))
+            .map_err(|e| ChimesError::Numerical(format!("LUT record: {e}")))?;
+        let mut b = Vec::with_capacity(self.values.len() * 8 + record.len() + 128);
         b.extend_from_slice(MAGIC);
         b.extend_from_slice(self.info.key.as_bytes());
-        for v in [self.nodes.len(), self.n_panels, self.n_bands] {
-            b.extend_from_slice(&(v as u64).to_le_bytes());
-        }
-        for &n in &self.nodes {
-            b.extend_from_slice(&(n as u64).to_le_bytes());
-        }
+        b.extend_from_slice(&(record.len() as u64).to_le_bytes());
+        b.extend_from_slice(&record);
         for v in &self.values {
             b.extend_from_slice(&v.to_le_bytes());
         }
@@ -287,39 +566,35 @@ impl LutModel {
         path: &Path,
         key: &str,
         inner: &dyn PanelForwardModel,
-        bounds: &[(f64, f64)],
+        coords: &LutCoords,
     ) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|e| ChimesError::io(path, e))?;
         let bad = |m: &str| ChimesError::format(path, "header", m.to_string());
         let head = MAGIC.len() + key.len();
-        if bytes.len() < head + 24
+        if bytes.len() < head + 8
             || &bytes[..MAGIC.len()] != MAGIC
             || &bytes[MAGIC.len()..head] != key.as_bytes()
         {
             return Err(bad("not a LUT for these inputs"));
         }
-        let mut words = bytes[head..].chunks_exact(8).map(|c| {
-            let mut a = [0u8; 8];
-            a.copy_from_slice(c);
-            a
-        });
-        let mut next_u = || {
-            words
-                .next()
-                .map(|a| u64::from_le_bytes(a) as usize)
-                .ok_or_else(|| bad("truncated"))
-        };
-        let (d, n_panels, n_bands) = (next_u()?, next_u()?, next_u()?);
-        if d != inner.param_names().len()
-            || d != bounds.len()
-            || n_panels != inner.n_panels()
-            || n_bands != inner.n_bands()
+        let mut len = [0u8; 8];
+        len.copy_from_slice(&bytes[head..head + 8]);
+        let len = u64::from_le_bytes(len) as usize;
+        let start = head + 8 + len;
+        let record: Stored = bytes
+            .get(head + 8..start)
+            .and_then(|r| serde_json::from_slice(r).ok())
+            .ok_or_else(|| bad("unreadable build record"))?;
+        let d = inner.param_names().len();
+        if record.nodes.len() != d
+            || coords.dim() != d
+            || record.n_panels != inner.n_panels()
+            || record.n_bands != inner.n_bands()
         {
             return Err(bad("shape differs from the model"));
         }
-        let nodes = (0..d).map(|_| next_u()).collect::<Result<Vec<_>>>()?;
-        let total: usize = nodes.iter().product::<usize>() * n_panels * n_bands;
-        let start = head + 8 * (3 + d);
+        let total: usize =
+            record.nodes.iter().product::<usize>() * record.n_panels * record.n_bands;
         if bytes.len() != start + 8 * total {
             return Err(bad("truncated"));
         }
@@ -333,21 +608,55 @@ impl LutModel {
             .collect();
         Ok(Self {
             names: inner.param_names().to_vec(),
-            bounds: bounds.to_vec(),
-            nodes: nodes.clone(),
-            n_panels,
-            n_bands,
+            coords: coords.clone(),
+            nodes: record.nodes.clone(),
+            n_panels: record.n_panels,
+            n_bands: record.n_bands,
             values,
+            used: Vec::new(),
             fixed: Vec::new(),
             info: LutInfo {
-                nodes,
+                axes: coords.axis_names(inner.param_names()),
+                tolerance: record.tolerance,
+                midpoint_error: record.midpoint_error,
+                verified_nodes: record.verified_nodes,
+                evaluations: record.evaluations,
+                nodes: record.nodes,
                 key: key.into(),
                 path: Some(path.into()),
                 from_cache: true,
-                build_time_s: 0.0,
+                build_time_s: record.build_time_s,
                 error: None,
             },
         })
+    }
+}
+
+/// The build record stored with the node rows.
+#[derive(Serialize, Deserialize)]
+struct Stored {
+    nodes: Vec<usize>,
+    n_panels: usize,
+    n_bands: usize,
+    tolerance: Option<f64>,
+    midpoint_error: Vec<f64>,
+    verified_nodes: Option<Vec<usize>>,
+    evaluations: usize,
+    build_time_s: f64,
+}
+
+impl Stored {
+    fn of(l: &LutModel) -> Self {
+        Self {
+            nodes: l.nodes.clone(),
+            n_panels: l.n_panels,
+            n_bands: l.n_bands,
+            tolerance: l.info.tolerance,
+            midpoint_error: l.info.midpoint_error.clone(),
+            verified_nodes: l.info.verified_nodes.clone(),
+            evaluations: l.info.evaluations,
+            build_time_s: l.info.build_time_s,
+        }
     }
 }
 
@@ -371,9 +680,8 @@ impl PanelForwardModel for LutModel {
         out: &mut [f64],
     ) -> Result<()> {
         let d = self.nodes.len();
-        let mut w = [[(0usize, 0.0f64); 4]; MAX_DIM];
         for j in 0..d {
-            let (lo, hi) = self.bounds[j];
+            let (lo, hi) = self.coords.bounds[j];
             let tol = 1e-9 * (hi - lo);
             if !(params[j] >= lo - tol && params[j] <= hi + tol) {
                 return Err(ChimesError::invalid(
@@ -381,30 +689,65 @@ impl PanelForwardModel for LutModel {
                     format!("{} is outside the LUT range [{lo}, {hi}]", params[j]),
                 ));
             }
-            w[j] = axis_weights(params[j], lo, hi, self.nodes[j]);
         }
-        let n_out = self.n_panels * self.n_bands;
-        out[..n_out].fill(0.0);
-        let combos = 4usize.pow(d as u32);
-        for c in 0..combos {
-            let (mut idx, mut weight, mut cc) = (0usize, 1.0f64, c);
-            for j in 0..d {
-                let (node, wj) = w[j][cc % 4];
-                cc /= 4;
-                weight *= wj;
-                idx = idx * self.nodes[j] + node;
-            }
-            if weight == 0.0 {
-                continue;
-            }
-            let row = &self.values[idx * n_out..(idx + 1) * n_out];
-            for (o, v) in out[..n_out].iter_mut().zip(row) {
-                *o += weight * v;
-            }
-        }
+        let mut u = [0.0; MAX_DIM];
+        self.coords.to_unit(params, &mut u);
+        interpolate(
+            &self.nodes,
+            &self.values,
+            self.n_panels * self.n_bands,
+            &u[..d],
+            out,
+        );
         Ok(())
     }
     fn describe(&self) -> String {
-        format!("LUT {:?} nodes over {}", self.nodes, self.names.join(", "))
+        format!(
+            "LUT {:?} nodes over {}",
+            self.nodes,
+            self.info.axes.join(" × ")
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::axis_weights;
+
+    /// Weights reproduce quadratics exactly on ≥ 3 nodes (edge cells included: the ghost node is
+    /// extrapolated, not linear), lines on 2, cubics at cell midpoints on ≥ 4 nodes, and sum to 1.
+    #[test]
+    fn weights_are_exact_for_low_order_polynomials() {
+        for n in [2usize, 3, 4, 5, 9] {
+            let cubic = |x: f64| 0.5 + 1.5 * x - 2.5 * x * x + 3.5 * x * x * x;
+            for c in 0..n - 1 {
+                let u = (c as f64 + 0.5) / (n - 1) as f64;
+                let v: f64 = axis_weights(u, n)
+                    .iter()
+                    .map(|&(j, w)| w * cubic(j as f64 / (n - 1) as f64))
+                    .sum();
+                if n >= 4 {
+                    assert!((v - cubic(u)).abs() < 1e-12, "midpoint n {n} u {u}");
+                }
+            }
+            let degree = (n.min(3) - 1) as i32;
+            let f = |x: f64| {
+                (0..=degree)
+                    .map(|k| (k as f64 + 0.5) * x.powi(k))
+                    .sum::<f64>()
+            };
+            for s in 0..=40 {
+                let u = s as f64 / 40.0;
+                let w = axis_weights(u, n);
+                let sum: f64 = w.iter().map(|p| p.1).sum();
+                let v: f64 = w
+                    .iter()
+                    .map(|&(j, c)| c * f(j as f64 / (n - 1) as f64))
+                    .sum();
+                assert!((sum - 1.0).abs() < 1e-12, "n {n} u {u}");
+                assert!((v - f(u)).abs() < 1e-12, "n {n} u {u}: {v} vs {}", f(u));
+                assert!(w.iter().all(|p| p.0 < n));
+            }
+        }
     }
 }

@@ -2,7 +2,8 @@
 //! modelled at-sensor radiance of the calibration panels best matches the measured one.
 //!
 //! * [`forward`]: the [`PanelForwardModel`] interface and the direct atmosphere → eq. 11/13 → bands model;
-//! * [`lut`]: a cached look-up table over the free parameters with measured interpolation error;
+//! * [`lut`]: a cached look-up table over the free parameters with measured interpolation error, on the
+//!   physics-led axes of [`lut_axes`] (ln δ of eq. 25 and R within the box for a free (Cw, R) pair);
 //! * [`problem`] / [`objective`]: [`FitProblem`] (bounds, measured panels, noise, masks; NRMSE or χ²);
 //! * [`solvers`]: argmin-based Nelder–Mead, particle swarm, L-BFGS, Gauss–Newton/LM, grid, multistart;
 //! * [`identifiability`]: FD Hessian, correlations, degeneracy of (Cw, R) and the optical-depth reparameterisation;
@@ -23,6 +24,7 @@ pub use objective::{MeasuredPanel, ObjectiveKind};
 pub use problem::FitProblem;
 pub mod identifiability;
 pub mod lut;
+pub mod lut_axes;
 pub mod solvers;
 pub use solvers::{FitResult, Method, SolverConfig, run_fit};
 pub mod panels;

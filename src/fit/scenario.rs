@@ -7,7 +7,8 @@ use super::forward::{
     AtmospherePanelModel, AtmosphereSource, Background, EmbeddedAtmosphere, PanelForwardModel,
     PanelSurface,
 };
-use super::lut::{LutInfo, LutModel};
+use super::lut::{LutInfo, LutModel, NodeRule};
+use super::lut_axes::LutCoords;
 use super::objective::{MeasuredPanel, ObjectiveKind};
 use super::panels::{
     ReflectanceSpec, check_against_bands, read_measured_csv, reflectance_on_grid, resolve,
@@ -134,12 +135,41 @@ pub struct ForwardSection {
     /// Interpolate a LUT over the free parameters instead of calling the model at every evaluation.
     #[serde(default)]
     pub lut: bool,
-    /// LUT nodes per free parameter (one number for all, or one each; default 9).
+    /// LUT nodes per free parameter (one number for all, or one each). Without it the node counts are
+    /// chosen by the measured midpoint error (`lut_tolerance`).
     pub lut_nodes: Option<LutNodes>,
+    /// Largest relative interpolation error against the direct model at the midpoints between nodes
+    /// along each axis; axes are refined until it holds (default [`DEFAULT_LUT_TOLERANCE`]).
+    pub lut_tolerance: Option<f64>,
+    /// LUT axes: `physical` (default: ln δ of eq. 25 and R within the box for free Cw and R, ln axes for δ
+    /// or Cw alone, linear otherwise) or `linear` (a plain grid over the bounds).
+    #[serde(default)]
+    pub lut_axes: LutAxes,
     /// LUT cache directory (default: the CLI's `--out DIR/cache`; none when used as a library).
     pub cache_dir: Option<PathBuf>,
-    /// Random points at which the LUT is checked against the direct model (default 20).
+    /// Random points at which the LUT is checked against the direct model on every load (default
+    /// [`DEFAULT_LUT_TEST_POINTS`]).
     pub lut_test_points: Option<usize>,
+}
+
+/// Default `[forward] lut_tolerance`: 2·10⁻⁴ relative, 1/25 of the noise of an SNR-200 panel.
+pub const DEFAULT_LUT_TOLERANCE: f64 = 2e-4;
+
+/// Default `[forward] lut_test_points`.
+pub const DEFAULT_LUT_TEST_POINTS: usize = 8;
+
+/// Largest node count per axis of an adaptive LUT.
+pub const MAX_LUT_NODES: usize = 257;
+
+/// `[forward] lut_axes`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum LutAxes {
+    /// Physics-led coordinates ([`LutCoords::physical`]).
+    #[default]
+    Physical,
+    /// Uniform in every parameter.
+    Linear,
 }
 
 /// LUT node counts.
@@ -530,10 +560,35 @@ impl Scenario {
             )
         };
         let (problem, direct_problem, lut) = if file.forward.lut && !opts.no_lut {
-            let nodes = match &file.forward.lut_nodes {
-                None => vec![9; names.len()],
-                Some(LutNodes::All(n)) => vec![*n; names.len()],
-                Some(LutNodes::Each(v)) => v.clone(),
+            let coords = match file.forward.lut_axes {
+                LutAxes::Linear => LutCoords::linear(&bounds),
+                LutAxes::Physical => {
+                    let reff = super::identifiability::REFF;
+                    let fixed_reff = if names.iter().any(|n| n == reff) {
+                        None
+                    } else {
+                        direct.fixed_param(reff)
+                    };
+                    LutCoords::physical(&names, &bounds, fixed_reff)
+                }
+            };
+            let rule = match &file.forward.lut_nodes {
+                None => {
+                    let tolerance = file.forward.lut_tolerance.unwrap_or(DEFAULT_LUT_TOLERANCE);
+                    if !(tolerance.is_finite() && tolerance > 0.0) {
+                        return Err(ChimesError::invalid(
+                            "forward.lut_tolerance",
+                            format!("{tolerance} is not a positive relative error"),
+                        ));
+                    }
+                    NodeRule::Adaptive {
+                        start: coords.start.clone(),
+                        tolerance,
+                        max_nodes: MAX_LUT_NODES,
+                    }
+                }
+                Some(LutNodes::All(n)) => NodeRule::Fixed(vec![*n; names.len()]),
+                Some(LutNodes::Each(v)) => NodeRule::Fixed(v.clone()),
             };
             let cache = file
                 .forward
@@ -541,13 +596,24 @@ impl Scenario {
                 .as_ref()
                 .map(|d| resolve(base, d))
                 .or_else(|| opts.cache_dir.clone());
+            // the outputs the objective uses (panel-major): the LUT error is measured over these
+            let n_bands = direct.n_bands();
+            let mut used = vec![false; panels.len() * n_bands];
+            for (p, panel) in panels.iter().enumerate() {
+                for &b in &panel.used_bands {
+                    used[p * n_bands + b] = true;
+                }
+            }
             let lut = LutModel::build_or_load(
                 direct.as_ref(),
-                &bounds,
-                &nodes,
+                &coords,
+                &rule,
                 cache.as_deref(),
                 &key_material,
-                file.forward.lut_test_points.unwrap_or(20),
+                file.forward
+                    .lut_test_points
+                    .unwrap_or(DEFAULT_LUT_TEST_POINTS),
+                &used,
             )?;
             let info = lut.info().clone();
             (
