@@ -1,7 +1,10 @@
 //! Ray queries against the scene triangles through an 8-wide compressed BVH (`obvhs` CWBVH). Triangles
-//! are stored in BVH order so the traversal closure indexes them directly.
+//! are stored in BVH order so the traversal indexes them directly. The traversal loops are obvhs's own
+//! (`traverse!` with its SIMD node test), compiled a second time with AVX2/POPCNT/LZCNT/BMI and picked at
+//! run time: the node-slot arithmetic is bit counting, which the x86-64 baseline lacks as instructions.
+use crate::dispatch::dispatch;
 use crate::mesh::{Mesh, SurfaceKind};
-use glam::{DVec3, Vec3A};
+use glam::{DVec3, UVec2, Vec3A};
 use obvhs::{
     BvhBuildParams,
     cwbvh::{CwBvh, builder::build_cwbvh_from_tris},
@@ -35,8 +38,19 @@ pub struct Accel {
 }
 
 impl Accel {
-    /// Build the BVH over a mesh (uses the current rayon pool).
+    /// Build the BVH over a mesh with obvhs's `medium_build` (uses the current rayon pool).
     pub fn build(mesh: &Mesh) -> Self {
+        Self::build_with(mesh, BvhBuildParams::medium_build())
+    }
+
+    /// Build with obvhs's `very_slow_build` (full reinsertion passes): about 3× the build time of
+    /// [`Accel::build`] for ~5 % faster traversal, worth it when many rays follow (rendering).
+    pub fn build_for_rendering(mesh: &Mesh) -> Self {
+        Self::build_with(mesh, BvhBuildParams::very_slow_build())
+    }
+
+    /// Build the BVH with the given obvhs build parameters.
+    pub fn build_with(mesh: &Mesh, params: BvhBuildParams) -> Self {
         let tris: Vec<Triangle> = mesh
             .triangles
             .iter()
@@ -46,11 +60,7 @@ impl Accel {
                 v2: mesh.positions[t[2] as usize],
             })
             .collect();
-        let bvh = build_cwbvh_from_tris(
-            &tris,
-            BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        );
+        let bvh = build_cwbvh_from_tris(&tris, params, &mut Duration::default());
         let order = &bvh.primitive_indices;
         let rt: Vec<RtTriangle> = order
             .iter()
@@ -101,14 +111,9 @@ impl Accel {
 
     /// Closest hit along origin + t·dir, 0 < t < tmax.
     pub fn closest(&self, origin: DVec3, dir: DVec3, tmax: f64) -> Option<Hit> {
-        let mut hit = RayHit::none();
-        let tris = &self.tris;
-        if !self
-            .bvh
-            .ray_traverse(Self::ray(origin, dir, tmax), &mut hit, |r, id| {
-                tris[id].intersect(r)
-            })
-        {
+        let ray = Self::ray(origin, dir, tmax);
+        let hit = closest_hit(&self.bvh, &self.tris, &ray);
+        if !(hit.t < ray.tmax) {
             return None;
         }
         let id = hit.primitive_id as usize;
@@ -127,10 +132,48 @@ impl Accel {
 
     /// True when nothing lies on origin + t·dir for 0 < t < tmax (early-exit traversal).
     pub fn unoccluded(&self, origin: DVec3, dir: DVec3, tmax: f64) -> bool {
-        let tris = &self.tris;
-        self.bvh
-            .ray_traverse_miss(Self::ray(origin, dir, tmax), |r, id| tris[id].intersect(r))
+        misses_all(&self.bvh, &self.tris, &Self::ray(origin, dir, tmax))
     }
+}
+
+dispatch!(closest_hit, closest_hit_generic, ["avx2", "popcnt", "lzcnt", "bmi1"],
+    (bvh: &CwBvh, tris: &[RtTriangle], ray: &Ray) -> RayHit);
+dispatch!(misses_all, misses_all_generic, ["avx2", "popcnt", "lzcnt", "bmi1"],
+    (bvh: &CwBvh, tris: &[RtTriangle], ray: &Ray) -> bool);
+
+/// Closest-hit traversal (as `CwBvh::ray_traverse`, with the triangles in BVH order).
+#[inline(always)]
+fn closest_hit_generic(bvh: &CwBvh, tris: &[RtTriangle], ray: &Ray) -> RayHit {
+    let mut hit = RayHit::none();
+    let mut r = *ray;
+    let mut state = bvh.new_traversal(ray.direction);
+    let mut node;
+    obvhs::traverse!(bvh, node, state, node.intersect_ray(&r, state.oct_inv4), {
+        let t = tris[state.primitive_id as usize].intersect(&r);
+        if t < r.tmax {
+            hit.primitive_id = state.primitive_id;
+            hit.t = t;
+            r.tmax = t;
+        }
+    });
+    hit
+}
+
+/// Occlusion traversal that stops at the first hit (as `CwBvh::ray_traverse_miss`).
+#[inline(always)]
+fn misses_all_generic(bvh: &CwBvh, tris: &[RtTriangle], ray: &Ray) -> bool {
+    let mut state = bvh.new_traversal(ray.direction);
+    let mut node;
+    let mut miss = true;
+    'outer: {
+        obvhs::traverse!(bvh, node, state, node.intersect_ray(ray, state.oct_inv4), {
+            if tris[state.primitive_id as usize].intersect(ray) < ray.tmax {
+                miss = false;
+                break 'outer;
+            }
+        });
+    }
+    miss
 }
 
 /// Offset a hit point along its normal so secondary rays do not re-hit the same triangle.

@@ -2,10 +2,11 @@
 //! and the sky dome, BRDF sampling, multiple importance sampling (power heuristic) between them, cast shadows,
 //! terrain-reflected light (the "reflected background" term of eq. 2) and Russian roulette.
 //!
-//! Diffuse vertices spend two rays: a shadow ray to the sun and one continuation ray drawn from a mixture of
-//! the sky sampler and cosine sampling, which collects the sky if it escapes and the terrain-reflected light
-//! if it hits (one-sample MIS with the mixture pdf). Glossy vertices use NEE of sun and sky plus BRDF
-//! sampling, all combined with the power heuristic.
+//! Every vertex spends two rays: a shadow ray to the sun and one continuation ray drawn from a mixture of
+//! the sky sampler and the BRDF sampler (cosine sampling on diffuse vertices), which collects the sky if it
+//! escapes and the terrain-reflected light if it hits (one-sample MIS with the mixture pdf, i.e. the
+//! balance heuristic). On glossy vertices the continuation ray also collects the solar disc, weighted
+//! against the sun's next-event estimate by the power heuristic.
 use crate::accel::{Hit, offset_origin};
 use crate::mesh::SurfaceKind;
 use crate::sampling::{Frame, cosine_hemisphere, power_heuristic};
@@ -16,7 +17,8 @@ use glam::DVec3;
 use rand::RngExt;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-/// Probability of drawing a diffuse vertex's continuation ray from the sky sampler (else cosine).
+/// Probability of drawing a diffuse vertex's continuation ray from the sky sampler (else cosine); a glossy
+/// vertex uses `P_SKY · (1 − k_s)` (its specular share goes to BRDF sampling).
 pub const P_SKY: f64 = 0.8;
 
 /// Per-thread buffers of one band vector each.
@@ -147,8 +149,28 @@ impl Scene {
             let t_in = if first { None } else { Some(&throughput[..]) };
             let diffuse = brdf.is_lambertian();
 
+            // The continuation ray is drawn from the sky sampler (∝ L cosθ) with probability `p_sky`, else
+            // from the BRDF sampler (cosine-weighted on diffuse vertices, so terrain below the horizon and
+            // dark sky regions are reached too); it is weighted by the mixture pdf (one-sample MIS).
+            let p_sky = match settings.sky_sampling {
+                SkySampling::Importance => P_SKY * (1.0 - brdf.specular_fraction()),
+                SkySampling::Brdf => 0.0,
+            };
+            let mixture_pdf = |wi_w: DVec3, wi: DVec3| {
+                let p_brdf = if diffuse {
+                    wi.z * std::f64::consts::FRAC_1_PI
+                } else {
+                    brdf.pdf(wo, wi)
+                };
+                if p_sky > 0.0 {
+                    p_sky * self.sky.pdf(wi_w) + (1.0 - p_sky) * p_brdf
+                } else {
+                    p_brdf
+                }
+            };
+
             // Next-event estimation: the solar disc. Diffuse vertices take the sun from here alone; glossy
-            // ones weight it against BRDF sampling (power heuristic).
+            // ones weight it against the continuation ray's mixture (power heuristic).
             let wi_w = self.sun.sample(rng.random(), rng.random());
             let wi = frame.to_local(wi_w);
             let mut sun_seen = false;
@@ -161,7 +183,7 @@ impl Scene {
                         let w = if diffuse {
                             1.0
                         } else {
-                            power_heuristic(self.sun.pdf(), brdf.pdf(wo, wi))
+                            power_heuristic(self.sun.pdf(), mixture_pdf(wi_w, wi))
                         };
                         add_reflected(acc, t_in, rho, f, &self.sun.irradiance_normal, wi.z * w);
                     }
@@ -184,63 +206,24 @@ impl Scene {
                 }
             }
 
-            let (wi_w, f, pdf) = if diffuse {
-                // One ray for the sky and the terrain-reflected light: drawn from the sky sampler (∝ L cosθ)
-                // with probability P_SKY, else cosine-weighted over the local hemisphere (so terrain below the
-                // horizon and dark sky regions are reached too); weighted by the mixture pdf.
-                let p_sky = match settings.sky_sampling {
-                    SkySampling::Importance => P_SKY,
-                    SkySampling::Brdf => 0.0,
-                };
-                let wi_w = if rng.random::<f64>() < p_sky {
-                    self.sky
-                        .sample([rng.random(), rng.random(), rng.random()])
-                        .0
-                } else {
-                    frame.to_world(cosine_hemisphere(rng.random(), rng.random()))
-                };
-                let wi = frame.to_local(wi_w);
-                if wi.z <= 0.0 {
-                    break;
-                }
-                let pdf = if p_sky > 0.0 {
-                    p_sky * self.sky.pdf(wi_w) + (1.0 - p_sky) * wi.z * std::f64::consts::FRAC_1_PI
-                } else {
-                    wi.z * std::f64::consts::FRAC_1_PI
-                };
-                (wi_w, brdf.eval(wo, wi).scaled(wi.z), pdf)
+            let wi_w = if p_sky > 0.0 && rng.random::<f64>() < p_sky {
+                self.sky
+                    .sample([rng.random(), rng.random(), rng.random()])
+                    .0
+            } else if diffuse {
+                frame.to_world(cosine_hemisphere(rng.random(), rng.random()))
             } else {
-                // Glossy: NEE of the sky (MIS) plus BRDF sampling that also collects sky and sun (MIS).
-                let nee_sky = settings.sky_sampling == SkySampling::Importance;
-                let (wi_w, cell, pdf_l) =
-                    self.sky.sample([rng.random(), rng.random(), rng.random()]);
-                let wi = frame.to_local(wi_w);
-                if nee_sky && wi.z > 0.0 && pdf_l > 0.0 {
-                    let f = brdf.eval(wo, wi);
-                    if !f.is_zero() {
-                        counts.shadow += 1;
-                        if self.accel.unoccluded(origin, wi_w, f64::INFINITY) {
-                            let w = power_heuristic(pdf_l, brdf.pdf(wo, wi));
-                            if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
-                                a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), w / pdf_l);
-                            }
-                            add_reflected(
-                                acc,
-                                t_in,
-                                rho,
-                                f,
-                                self.sky.radiance(cell),
-                                wi.z * w / pdf_l,
-                            );
-                        }
-                    }
-                }
-                let Some((wi, pdf)) = brdf.sample(wo, [rng.random(), rng.random(), rng.random()])
+                let Some((wi, _)) = brdf.sample(wo, [rng.random(), rng.random(), rng.random()])
                 else {
                     break;
                 };
-                (frame.to_world(wi), brdf.eval(wo, wi).scaled(wi.z), pdf)
+                frame.to_world(wi)
             };
+            let wi = frame.to_local(wi_w);
+            if wi.z <= 0.0 {
+                break;
+            }
+            let (f, pdf) = (brdf.eval(wo, wi).scaled(wi.z), mixture_pdf(wi_w, wi));
             if f.is_zero() || !(pdf > 0.0) {
                 break;
             }
@@ -250,15 +233,10 @@ impl Scene {
                 let k = 1.0 / pdf;
                 if wi_w.z > 0.0 {
                     let cell = self.sky.cell_of(wi_w);
-                    let w = if diffuse || settings.sky_sampling == SkySampling::Brdf {
-                        1.0
-                    } else {
-                        power_heuristic(pdf, self.sky.pdf(wi_w))
-                    };
                     if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
-                        a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), k * w);
+                        a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), k);
                     }
-                    add_reflected(acc, t_in, rho, f, self.sky.radiance(cell), k * w);
+                    add_reflected(acc, t_in, rho, f, self.sky.radiance(cell), k);
                     if !diffuse && self.sun.contains(wi_w) {
                         let w = power_heuristic(pdf, self.sun.pdf());
                         add_reflected(

@@ -13,6 +13,7 @@ pub mod atmosphere;
 pub mod background;
 pub mod brdf;
 pub mod camera;
+mod dispatch;
 pub mod fft;
 pub mod illumination;
 pub mod integrator;

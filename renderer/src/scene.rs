@@ -115,7 +115,7 @@ impl Scene {
             mesh.append(&shifted);
         }
         mesh.validate()?;
-        let accel = Accel::build(&mesh);
+        let accel = Accel::build_for_rendering(&mesh);
         let sun = Sun::new(
             input.sun_zenith_deg,
             input.sun_azimuth_deg,

@@ -5,32 +5,11 @@
 //! AVX2 (4 doubles per instruction instead of SSE2's 2) and picked at run time. Only separate multiplies
 //! and adds are used (no FMA), so both versions give bit-identical results.
 
-/// Compile `$generic` once more with AVX2 enabled and call that version when the CPU has it.
-macro_rules! avx2_dispatch {
-    ($name:ident, $generic:ident, ($($arg:ident : $ty:ty),*)) => {
-        #[inline]
-        pub fn $name($($arg: $ty),*) {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2")]
-                unsafe fn avx2($($arg: $ty),*) {
-                    $generic($($arg),*)
-                }
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU supports AVX2 (checked just above).
-                    return unsafe { avx2($($arg),*) };
-                }
-            }
-            $generic($($arg),*)
-        }
-    };
-}
+use crate::dispatch::dispatch;
 
-avx2_dispatch!(mul_assign, mul_assign_generic, (dst: &mut [f64], a: &[f64]));
-avx2_dispatch!(add_scaled, add_scaled_generic, (acc: &mut [f64], w: f64, a: &[f64]));
-avx2_dispatch!(
-    add_reflected,
-    add_reflected_generic,
+dispatch!(mul_assign, mul_assign_generic, ["avx2"], (dst: &mut [f64], a: &[f64]));
+dispatch!(add_scaled, add_scaled_generic, ["avx2"], (acc: &mut [f64], w: f64, a: &[f64]));
+dispatch!(add_reflected, add_reflected_generic, ["avx2"],
     (
         acc: &mut [f64],
         throughput: Option<&[f64]>,
@@ -40,15 +19,11 @@ avx2_dispatch!(
         w: f64
     )
 );
-avx2_dispatch!(
-    update_throughput,
-    update_throughput_generic,
+dispatch!(update_throughput, update_throughput_generic, ["avx2"],
     (t: &mut [f64], first: bool, rho: &[f64], lobe: LobeWeights)
 );
 
-avx2_dispatch!(
-    ground_to_sensor,
-    ground_to_sensor_generic,
+dispatch!(ground_to_sensor, ground_to_sensor_generic, ["avx2"],
     (
         pixel: &mut [f64],
         path_radiance: &[f64],
