@@ -1,7 +1,14 @@
 //! `chimes bench render`: speed of the path tracer on a synthetic rolling DEM (~500k triangles), 448 bands,
 //! 512 × 512 pixels at 16 spp, with one thread and with all threads (the baseline is the one-thread run of
 //! the same invocation). Prints Mrays/s, samples/s, speed-up and peak RSS.
+//!
+//! Then the peer in the same run: the same terrain mesh, written to `.npy` files, rendered by Mitsuba 3
+//! (`scalar_spectral`, via `notebooks/mitsuba_render_driver.py`, when `mitsuba` imports in `--python`) and
+//! by chimes under a comparable light set (one diffuse material, directional-type sun, constant sky),
+//! printed as chimes/Mitsuba ratios of camera samples per CPU-second and per wall-second.
+use anyhow::Context;
 use chimes_renderer::*;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `chimes bench render`.
@@ -25,10 +32,24 @@ pub struct Args {
     /// Skip the single-thread baseline.
     #[arg(long)]
     pub skip_single: bool,
+    /// Skip the Mitsuba comparison.
+    #[arg(long)]
+    pub skip_peer: bool,
+    /// Python interpreter that can `import mitsuba` (3.x) for the comparison.
+    #[arg(long, default_value = "python3")]
+    pub python: String,
+    /// The Mitsuba driver script.
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/notebooks/mitsuba_render_driver.py"))]
+    pub peer_driver: PathBuf,
 }
 
 /// A synthetic scene: rolling hills with ridges, four materials (two glossy), a non-uniform sky.
 pub fn synthetic_scene(dem_n: usize, nb: usize, seed: u64) -> anyhow::Result<Scene> {
+    Ok(Scene::build(synthetic_input(dem_n, nb, seed)?)?)
+}
+
+/// The synthetic scene's inputs (see [`synthetic_scene`]).
+pub fn synthetic_input(dem_n: usize, nb: usize, seed: u64) -> anyhow::Result<SceneInput> {
     let gsd = 0.7;
     let mut h = Vec::with_capacity(dem_n * dem_n);
     for r in 0..dem_n {
@@ -158,6 +179,29 @@ pub fn synthetic_scene(dem_n: usize, nb: usize, seed: u64) -> anyhow::Result<Sce
         slab: None,
         dem,
     };
+    Ok(input)
+}
+
+/// Reflectance of the comparison scene's one diffuse material, and its constant sky radiance.
+const PEER_REFLECTANCE: f64 = 0.3;
+const PEER_SKY_RADIANCE: f64 = 30.0;
+
+/// The comparison scene: the synthetic terrain with one Lambertian material and a constant sky, as the
+/// Mitsuba driver renders it.
+pub fn peer_scene(dem_n: usize, nb: usize) -> anyhow::Result<Scene> {
+    let mut input = synthetic_input(dem_n, nb, 1)?;
+    input.surfaces.materials = vec![Material {
+        name: "diffuse".into(),
+        reflectance: vec![PEER_REFLECTANCE; nb],
+        brdf: Brdf::Lambertian,
+    }];
+    input.surfaces.texture.data = TexelData::MaterialMap(vec![
+        0;
+        input.surfaces.texture.nx
+            * input.surfaces.texture.ny
+    ]);
+    input.sky = Some(SkyDome::isotropic(&vec![PEER_SKY_RADIANCE; nb])?);
+    input.normalise_sky = false;
     Ok(Scene::build(input)?)
 }
 
@@ -204,6 +248,42 @@ pub fn parse_adjacency(name: &str) -> anyhow::Result<Adjacency> {
     })
 }
 
+/// One timed render: camera samples, rays, wall and CPU seconds.
+struct Timing {
+    samples: u64,
+    rays: u64,
+    wall_s: f64,
+    cpu_s: f64,
+}
+
+/// Render `scene` with `n` threads, checking the image is finite.
+fn time_render(scene: &Scene, s: &RenderSettings, n: usize) -> anyhow::Result<Timing> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build()?;
+    let mut checksum = 0.0f64;
+    let cpu0 = process_cpu_seconds();
+    let st = pool.install(|| {
+        render(scene, s, &|_, _| {}, &mut |b: RowBlock| {
+            checksum += b
+                .radiance
+                .iter()
+                .step_by(97)
+                .map(|&v| v as f64)
+                .sum::<f64>();
+            Ok(())
+        })
+    })?;
+    let cpu_s = process_cpu_seconds() - cpu0;
+    if !checksum.is_finite() {
+        anyhow::bail!("non-finite radiance in the benchmark image");
+    }
+    Ok(Timing {
+        samples: st.samples,
+        rays: st.camera_rays + st.shadow_rays + st.bounce_rays,
+        wall_s: st.trace_seconds,
+        cpu_s,
+    })
+}
+
 /// Run the benchmark.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = Instant::now();
@@ -232,44 +312,164 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!("|---|---|---|---|---|---|---|---|");
     let mut base = None;
     for &n in &threads {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build()?;
-        let mut checksum = 0.0f64;
-        let cpu0 = process_cpu_seconds();
-        let st = pool.install(|| {
-            render(&scene, &s, &|_, _| {}, &mut |b: RowBlock| {
-                checksum += b
-                    .radiance
-                    .iter()
-                    .step_by(97)
-                    .map(|&v| v as f64)
-                    .sum::<f64>();
-                Ok(())
-            })
-        })?;
-        let cpu = process_cpu_seconds() - cpu0;
-        let rays = st.camera_rays + st.shadow_rays + st.bounce_rays;
-        let sps = st.samples as f64 / st.trace_seconds;
+        let t = time_render(&scene, &s, n)?;
+        let sps = t.samples as f64 / t.wall_s;
         let b = *base.get_or_insert(sps);
         println!(
             "| {n} | {:.2} | {:.2} | {:.3} | {:.0} | {:.0} | {:.2} | {:.2} |",
-            st.trace_seconds,
-            cpu,
-            rays as f64 / st.trace_seconds / 1e6,
+            t.wall_s,
+            t.cpu_s,
+            t.rays as f64 / t.wall_s / 1e6,
             sps,
-            st.samples as f64 / cpu.max(1e-9),
-            rays as f64 / st.samples as f64,
+            t.samples as f64 / t.cpu_s.max(1e-9),
+            t.rays as f64 / t.samples as f64,
             sps / b
         );
-        if !checksum.is_finite() {
-            anyhow::bail!("non-finite radiance in the benchmark image");
-        }
     }
     println!(
         "(the machine is shared: wall-clock rates fall with the load; samples per CPU-second do not)"
     );
     println!("peak RSS: {:.0} MB", peak_rss_mb());
+    drop(scene);
+    if !args.skip_peer {
+        compare_with_mitsuba(&args, &threads)?;
+    }
+    Ok(())
+}
+
+/// What the Mitsuba driver prints (one JSON line).
+#[derive(serde::Deserialize)]
+struct PeerTiming {
+    mitsuba: String,
+    triangles: u64,
+    threads: usize,
+    samples: u64,
+    wall_s: f64,
+    cpu_s: f64,
+    peak_rss_mb: f64,
+}
+
+/// Write one array as `.npy`, atomically.
+fn write_npy(array: &impl ndarray_npy::WriteNpyExt, path: &Path) -> anyhow::Result<()> {
+    let mut f = chimes::io::atomic::AtomicFile::create(path)?;
+    array
+        .write_npy(f.writer())
+        .with_context(|| format!("writing {}", path.display()))?;
+    f.commit()?;
+    Ok(())
+}
+
+/// The comparison: chimes and Mitsuba on the same mesh, camera, sample count and light set, each with
+/// one thread and all threads; ratios of camera samples per CPU-second and per wall-second.
+fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
+    let scene = peer_scene(args.dem, args.bands)?;
+    let mesh = Mesh::terrain(&scene.dem, scene.z0_m);
+    let dir = std::env::temp_dir().join(format!("chimes-bench-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let positions = ndarray::Array2::from_shape_vec(
+        (mesh.positions.len(), 3),
+        mesh.positions
+            .iter()
+            .flat_map(|p| [p.x, p.y, p.z])
+            .collect(),
+    )?;
+    let faces = ndarray::Array2::from_shape_vec(
+        (mesh.triangles.len(), 3),
+        mesh.triangles.iter().flatten().copied().collect(),
+    )?;
+    let (pos_path, face_path) = (dir.join("positions.npy"), dir.join("faces.npy"));
+    write_npy(&positions, &pos_path)?;
+    write_npy(&faces, &face_path)?;
+    let s = RenderSettings::new(args.size, args.size, 0.7, args.spp);
+    let mu_s = 37.5f64.to_radians().cos();
     println!(
-        "reference: Mitsuba 3 scalar_spectral ≈ 1.3 M camera samples/s on a 131k-triangle heightfield, 2 cores, a few wavelengths per sample (issue 8)"
+        "\npeer: the same {}-triangle terrain, {}×{} px at {} spp, one Lambertian material (ρ = {PEER_REFLECTANCE}), \
+         sun + constant sky ({PEER_SKY_RADIANCE}); chimes carries {} bands, Mitsuba scalar_spectral a few wavelengths per sample",
+        mesh.len(),
+        args.size,
+        args.size,
+        args.spp,
+        args.bands
     );
+    println!("| renderer | threads | wall s | CPU s | samples/s | samples/CPU-s | peak RSS MB |");
+    println!("|---|---|---|---|---|---|---|");
+    let mut rows = Vec::new();
+    for &n in threads {
+        let c = time_render(&scene, &s, n)?;
+        let c_rate = (
+            c.samples as f64 / c.wall_s,
+            c.samples as f64 / c.cpu_s.max(1e-9),
+        );
+        println!(
+            "| chimes | {n} | {:.2} | {:.2} | {:.0} | {:.0} | {:.0} |",
+            c.wall_s,
+            c.cpu_s,
+            c_rate.0,
+            c_rate.1,
+            peak_rss_mb()
+        );
+        let out = std::process::Command::new(&args.python)
+            .arg(&args.peer_driver)
+            .args(["--positions", &pos_path.to_string_lossy()])
+            .args(["--faces", &face_path.to_string_lossy()])
+            .args([
+                "--size",
+                &args.size.to_string(),
+                "--spp",
+                &args.spp.to_string(),
+            ])
+            .args(["--pixel-gsd", &s.gsd_m.to_string()])
+            .args(["--sensor-z", &scene.sensor_z().to_string()])
+            .args(["--focus-z", &scene.focus_z.to_string()])
+            .args(["--threads", &n.to_string()])
+            .args(["--sun-zenith", "37.5", "--sun-azimuth", "199.88"])
+            .args(["--sun-irradiance", &(1500.0 * 0.8 / mu_s).to_string()])
+            .args(["--sky-radiance", &PEER_SKY_RADIANCE.to_string()])
+            .args(["--reflectance", &PEER_REFLECTANCE.to_string()])
+            .output();
+        let peer = match out {
+            Ok(o) if o.status.success() => {
+                let line = String::from_utf8_lossy(&o.stdout);
+                serde_json::from_str::<PeerTiming>(line.trim())
+                    .with_context(|| format!("Mitsuba driver output {line:?}"))?
+            }
+            Ok(o) => {
+                let err = String::from_utf8_lossy(&o.stderr);
+                println!(
+                    "Mitsuba not measured ({} {}): {}",
+                    args.python,
+                    args.peer_driver.display(),
+                    err.trim().lines().last().unwrap_or("no message")
+                );
+                break;
+            }
+            Err(e) => {
+                println!("Mitsuba not measured: cannot run {}: {e}", args.python);
+                break;
+            }
+        };
+        let p_rate = (
+            peer.samples as f64 / peer.wall_s,
+            peer.samples as f64 / peer.cpu_s.max(1e-9),
+        );
+        println!(
+            "| Mitsuba {} ({} triangles) | {} | {:.2} | {:.2} | {:.0} | {:.0} | {:.0} |",
+            peer.mitsuba,
+            peer.triangles,
+            peer.threads,
+            peer.wall_s,
+            peer.cpu_s,
+            p_rate.0,
+            p_rate.1,
+            peer.peak_rss_mb
+        );
+        rows.push((n, c_rate.1 / p_rate.1, c_rate.0 / p_rate.0));
+    }
+    for (n, per_cpu, per_wall) in rows {
+        println!(
+            "chimes / Mitsuba, {n} thread(s): {per_cpu:.2}× samples per CPU-second, {per_wall:.2}× samples per wall-second"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
     Ok(())
 }
