@@ -11,7 +11,7 @@ use crate::accel::{Hit, offset_origin};
 use crate::mesh::SurfaceKind;
 use crate::sampling::{Frame, cosine_hemisphere, power_heuristic};
 use crate::scene::Scene;
-use crate::spectrum::{add_reflected, update_throughput};
+use crate::spectrum::{LobeWeights, add_reflected, add_reflected_pair, update_throughput};
 use crate::surface::ReflectanceRef;
 use glam::DVec3;
 use rand::RngExt;
@@ -156,43 +156,46 @@ impl Scene {
                 SkySampling::Importance => P_SKY * (1.0 - brdf.specular_fraction()),
                 SkySampling::Brdf => 0.0,
             };
-            let mixture_pdf = |wi_w: DVec3, wi: DVec3| {
+            // Mixture pdf of a continuation direction; `cell` is its sky cell (None below the horizon).
+            let mixture_pdf = |wi: DVec3, cell: Option<usize>, mu: f64| {
                 let p_brdf = if diffuse {
                     wi.z * std::f64::consts::FRAC_1_PI
                 } else {
                     brdf.pdf(wo, wi)
                 };
-                if p_sky > 0.0 {
-                    p_sky * self.sky.pdf(wi_w) + (1.0 - p_sky) * p_brdf
-                } else {
-                    p_brdf
+                match cell {
+                    Some(c) if p_sky > 0.0 => {
+                        p_sky * self.sky.pdf_in_cell(c, mu) + (1.0 - p_sky) * p_brdf
+                    }
+                    _ => (1.0 - p_sky) * p_brdf,
                 }
             };
+            let cell_of = |d: DVec3| (d.z > 0.0).then(|| self.sky.cell_of(d));
 
             // Next-event estimation: the solar disc. Diffuse vertices take the sun from here alone; glossy
-            // ones weight it against the continuation ray's mixture (power heuristic).
+            // ones weight it against the continuation ray's mixture (power heuristic). Its contribution is
+            // added together with the sky's below (one pass over the bands).
             let wi_w = self.sun.sample(rng.random(), rng.random());
             let wi = frame.to_local(wi_w);
-            let mut sun_seen = false;
+            let mut sun_term = LobeWeights::ZERO;
             if wi.z > 0.0 {
                 let f = brdf.eval(wo, wi);
                 if !f.is_zero() {
                     counts.shadow += 1;
                     if self.accel.unoccluded(origin, wi_w, f64::INFINITY) {
-                        sun_seen = true;
                         let w = if diffuse {
                             1.0
                         } else {
-                            power_heuristic(self.sun.pdf(), mixture_pdf(wi_w, wi))
+                            power_heuristic(self.sun.pdf(), mixture_pdf(wi, cell_of(wi_w), wi_w.z))
                         };
-                        add_reflected(acc, t_in, rho, f, &self.sun.irradiance_normal, wi.z * w);
+                        sun_term = f.scaled(wi.z * w);
                     }
                 }
             }
             if depth == 0 {
                 if let Some(a) = aux.as_deref_mut() {
                     a.cos_incidence = frame.to_local(self.sun.direction).z.max(0.0);
-                    a.sun_visible = if sun_seen { 1.0 } else { 0.0 };
+                    a.sun_visible = if sun_term.is_zero() { 0.0 } else { 1.0 };
                     if settings.sky_view_ray {
                         let d = frame.to_world(cosine_hemisphere(rng.random(), rng.random()));
                         counts.shadow += 1;
@@ -206,56 +209,85 @@ impl Scene {
                 }
             }
 
-            let wi_w = if p_sky > 0.0 && rng.random::<f64>() < p_sky {
-                self.sky
-                    .sample([rng.random(), rng.random(), rng.random()])
-                    .0
-            } else if diffuse {
-                frame.to_world(cosine_hemisphere(rng.random(), rng.random()))
-            } else {
-                let Some((wi, _)) = brdf.sample(wo, [rng.random(), rng.random(), rng.random()])
-                else {
-                    break;
+            // The continuation: Some((hit, direction, f·cosθ, pdf)) when the path goes on.
+            let next = 'cont: {
+                let (wi_w, sky_cell) = if p_sky > 0.0 && rng.random::<f64>() < p_sky {
+                    let (d, c, _) = self.sky.sample([rng.random(), rng.random(), rng.random()]);
+                    (d, Some(c))
+                } else if diffuse {
+                    let d = frame.to_world(cosine_hemisphere(rng.random(), rng.random()));
+                    (d, cell_of(d))
+                } else {
+                    let Some((wi, _)) = brdf.sample(wo, [rng.random(), rng.random(), rng.random()])
+                    else {
+                        break 'cont None;
+                    };
+                    let d = frame.to_world(wi);
+                    (d, cell_of(d))
                 };
-                frame.to_world(wi)
-            };
-            let wi = frame.to_local(wi_w);
-            if wi.z <= 0.0 {
-                break;
-            }
-            let (f, pdf) = (brdf.eval(wo, wi).scaled(wi.z), mixture_pdf(wi_w, wi));
-            if f.is_zero() || !(pdf > 0.0) {
-                break;
-            }
-            counts.bounce += 1;
-            let Some(h) = self.accel.closest(origin, wi_w, f64::INFINITY) else {
+                let wi = frame.to_local(wi_w);
+                if wi.z <= 0.0 {
+                    break 'cont None;
+                }
+                let (f, pdf) = (
+                    brdf.eval(wo, wi).scaled(wi.z),
+                    mixture_pdf(wi, sky_cell, wi_w.z),
+                );
+                if f.is_zero() || !(pdf > 0.0) {
+                    break 'cont None;
+                }
+                counts.bounce += 1;
+                // After the last collected bounce only visibility matters: stop at the first hit.
+                let hit = if depth == settings.max_bounces {
+                    if !self.accel.unoccluded(origin, wi_w, f64::INFINITY) {
+                        break 'cont None;
+                    }
+                    None
+                } else {
+                    self.accel.closest(origin, wi_w, f64::INFINITY)
+                };
+                if let Some(h) = hit {
+                    break 'cont Some((h, wi_w, f, pdf));
+                }
                 // Escaped: sky (and sun for glossy vertices) above the horizon, the outside ground below.
                 let k = 1.0 / pdf;
-                if wi_w.z > 0.0 {
-                    let cell = self.sky.cell_of(wi_w);
-                    if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
-                        a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), k);
-                    }
-                    add_reflected(acc, t_in, rho, f, self.sky.radiance(cell), k);
-                    if !diffuse && self.sun.contains(wi_w) {
-                        let w = power_heuristic(pdf, self.sun.pdf());
-                        add_reflected(
+                match sky_cell {
+                    Some(cell) => {
+                        if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
+                            a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), k);
+                        }
+                        add_reflected_pair(
                             acc,
                             t_in,
                             rho,
-                            f,
+                            sun_term,
                             &self.sun.irradiance_normal,
-                            k * w * self.sun.pdf(),
+                            f.scaled(k),
+                            self.sky.radiance(cell),
                         );
+                        sun_term = LobeWeights::ZERO;
+                        if !diffuse && self.sun.contains(wi_w) {
+                            let w = power_heuristic(pdf, self.sun.pdf());
+                            add_reflected(
+                                acc,
+                                t_in,
+                                rho,
+                                f,
+                                &self.sun.irradiance_normal,
+                                k * w * self.sun.pdf(),
+                            );
+                        }
                     }
-                } else {
-                    add_reflected(acc, t_in, rho, f, &self.outside_radiance, k);
+                    None => add_reflected(acc, t_in, rho, f, &self.outside_radiance, k),
                 }
+                None
+            };
+            if !sun_term.is_zero() {
+                add_reflected(acc, t_in, rho, sun_term, &self.sun.irradiance_normal, 1.0);
+            }
+            let Some((h, wi_w, f, pdf)) = next else {
                 break;
             };
-            if depth == settings.max_bounces {
-                break;
-            }
             update_throughput(throughput, first, rho, f.scaled(1.0 / pdf));
             first = false;
             if depth + 1 >= settings.rr_depth {

@@ -332,8 +332,13 @@ impl SkyDome {
         if dir.z <= 0.0 {
             return 0.0;
         }
-        let c = self.cell_of(dir);
-        self.dist.pmf(c) * dir.z / self.cell_cos_integral(c / self.n_azimuth)
+        self.pdf_in_cell(self.cell_of(dir), dir.z)
+    }
+
+    /// [`SkyDome::pdf`] for a direction of zenith cosine `mu` known to lie in `cell`.
+    #[inline]
+    pub fn pdf_in_cell(&self, cell: usize, mu: f64) -> f64 {
+        self.dist.pmf(cell) * mu / self.cell_cos_integral(cell / self.n_azimuth)
     }
 
     /// Sample a direction ∝ cell irradiance on a horizontal plane (band-mean L × ∫cosθ dω over the

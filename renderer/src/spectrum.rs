@@ -19,6 +19,17 @@ dispatch!(add_reflected, add_reflected_generic, ["avx2"],
         w: f64
     )
 );
+dispatch!(add_reflected_pair, add_reflected_pair_generic, ["avx2"],
+    (
+        acc: &mut [f64],
+        throughput: Option<&[f64]>,
+        rho: &[f64],
+        a: LobeWeights,
+        ea: &[f64],
+        b: LobeWeights,
+        eb: &[f64]
+    )
+);
 dispatch!(update_throughput, update_throughput_generic, ["avx2"],
     (t: &mut [f64], first: bool, rho: &[f64], lobe: LobeWeights)
 );
@@ -133,6 +144,35 @@ fn add_reflected_generic(
         Some(t) => {
             for (((a, &r), &e), &tt) in acc.iter_mut().zip(rho).zip(emitted).zip(t) {
                 *a += tt * (d * r + s) * e;
+            }
+        }
+    }
+}
+
+/// `acc[b] += T[b] · ((a_d ρ[b] + a_s) ea[b] + (b_d ρ[b] + b_s) eb[b])`, with T = 1 when `throughput` is
+/// `None`: two emitters seen from one vertex in one pass over the bands.
+#[inline(always)]
+fn add_reflected_pair_generic(
+    acc: &mut [f64],
+    throughput: Option<&[f64]>,
+    rho: &[f64],
+    a: LobeWeights,
+    ea: &[f64],
+    b: LobeWeights,
+    eb: &[f64],
+) {
+    let term = |r: f64, x: f64, y: f64| {
+        (a.diffuse * r + a.specular) * x + (b.diffuse * r + b.specular) * y
+    };
+    match throughput {
+        None => {
+            for (((s, &r), &x), &y) in acc.iter_mut().zip(rho).zip(ea).zip(eb) {
+                *s += term(r, x, y);
+            }
+        }
+        Some(t) => {
+            for ((((s, &r), &x), &y), &tt) in acc.iter_mut().zip(rho).zip(ea).zip(eb).zip(t) {
+                *s += tt * term(r, x, y);
             }
         }
     }
