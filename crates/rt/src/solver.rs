@@ -670,14 +670,16 @@ impl Solver {
     }
 
     /// TMS and IMS corrections of the radiance (with the true `μ0`).
+    ///
+    /// The TMS weight of a layer needs its phase function at one scattering angle per user direction
+    /// (its azimuthal average off the nadir/zenith in the azimuth-averaged mode): the closed form where
+    /// the layer has one ([`ScaledLayer::exact_phase`]), else one Legendre series, as long as the
+    /// longest moment series that is summed (at least `nstr`, for the delta-M part), and `nmom` long
+    /// only where the IMS needs it. Zenith and nadir share one series: `P_k(-x) = (-1)^k P_k(x)`.
     fn corrections(&mut self, p: &Problem, out: &mut Solution) {
         let nl = p.layers.len();
         let nstr = p.nstr;
         let umu0 = p.umu0;
-        let nmom = self.layers.iter().map(|l| l.chi.len()).max().unwrap_or(1) - 1;
-        let npl = (nmom + 1).max(nstr);
-        self.pl.resize(npl, 0.0);
-        self.phasa.resize(nl, 0.0);
         let fac = p.fbeam / (4.0 * PI);
         let theta0 = (-umu0).acos().to_degrees();
         let full = p.mode == OutputMode::Full;
@@ -686,25 +688,56 @@ impl Solver {
             .first()
             .and_then(|r| r.first())
             .map_or(0, |c| c.len());
-        self.legendre.ensure(npl);
+        let aureole_at = |umu: f64| {
+            umu < 0.0
+                && (theta0 - umu.acos().to_degrees()).abs() <= AUREOLE_DEG
+                && (full || umu.abs() == 1.0)
+        };
+        // azimuthal averages off the nadir/zenith and the IMS sum every moment
+        let averaged = !full && p.umu.iter().any(|u| u.abs() != 1.0);
+        let any_aureole = p.umu.iter().any(|&u| aureole_at(u));
+        for sl in self.layers.iter_mut() {
+            if averaged || any_aureole || !sl.has_closed_form() {
+                sl.ensure_moments();
+            }
+        }
+        let n_all = self
+            .layers
+            .iter()
+            .map(|l| l.chi.len())
+            .max()
+            .unwrap_or(1)
+            .max(nstr);
+        let n_tms = self
+            .layers
+            .iter()
+            .map(|l| if l.has_closed_form() { 0 } else { l.wchi.len() })
+            .max()
+            .unwrap_or(0)
+            .max(nstr);
+        self.legendre.ensure(n_all);
+        self.pl.resize(n_all, 0.0);
+        self.phasa.resize(nl, 0.0);
         let mut pl_mu = std::mem::take(&mut self.pl_mu);
         let mut pl_mu0 = std::mem::take(&mut self.pl_mu0);
-        pl_mu.resize(npl, 0.0);
-        pl_mu0.resize(npl, 0.0);
-        // azimuthal average P_k(μ) P_k(-μ0), needed only off the nadir/zenith
-        if !full && p.umu.iter().any(|u| u.abs() != 1.0) {
+        if averaged {
+            pl_mu.resize(n_all, 0.0);
+            pl_mu0.resize(n_all, 0.0);
             self.legendre.series(-umu0, &mut pl_mu0);
         }
+        // `pl[..pl_n]` holds `P_k(pl_x)`
+        let (mut pl_x, mut pl_n) = (f64::NAN, 0usize);
         // without azimuth dependence every phi column gets the same correction
         let ncomp = if full { ncols } else { ncols.min(1) };
         for (iu, &umu) in p.umu.iter().enumerate() {
-            let thetap = umu.acos().to_degrees();
-            let nadir = umu.abs() == 1.0;
-            if !full && !nadir {
+            // the phase function at one scattering angle (else its azimuthal average)
+            let at_angle = full || umu.abs() == 1.0;
+            let aureole = aureole_at(umu);
+            if !at_angle {
                 self.legendre.series(umu, &mut pl_mu);
             }
+            let n = if aureole || !at_angle { n_all } else { n_tms };
             for jp in 0..ncomp {
-                // Legendre weights: P_k(cos Θ), or its azimuthal average P_k(μ) P_k(-μ0)
                 let ctheta = if full {
                     let dphi = (p.phi_deg[jp] - p.phi0_deg).to_radians();
                     -umu0 * umu
@@ -712,21 +745,29 @@ impl Solver {
                 } else {
                     -umu0 * umu
                 };
-                if full || nadir {
-                    self.legendre.series(ctheta, &mut self.pl);
-                } else {
-                    for k in 0..npl {
-                        self.pl[k] = pl_mu[k] * pl_mu0[k];
+                if !at_angle {
+                    for ((o, a), b) in self.pl.iter_mut().zip(&pl_mu).zip(&pl_mu0) {
+                        *o = a * b;
                     }
+                    pl_n = 0;
+                } else if pl_n >= n && pl_x == -ctheta {
+                    for v in self.pl[..pl_n].iter_mut().skip(1).step_by(2) {
+                        *v = -*v;
+                    }
+                    pl_x = ctheta;
+                } else if !(pl_n >= n && pl_x == ctheta) {
+                    self.legendre.series(ctheta, &mut self.pl[..n]);
+                    (pl_x, pl_n) = (ctheta, n);
                 }
                 for (lc, sl) in self.layers.iter().enumerate() {
-                    let pa: f64 = sl.wchi.iter().zip(&self.pl).map(|(w, p)| w * p).sum();
-                    let pm: f64 = sl.wchi_s.iter().zip(&self.pl).map(|(w, p)| w * p).sum();
+                    let pa = match sl.exact_phase(ctheta) {
+                        Some(v) if at_angle => v,
+                        _ => dot(&sl.wchi, &self.pl),
+                    };
+                    let pm = dot(&sl.wchi_s, &self.pl);
                     // TMS (STWL eq. 68): exact single scattering minus its delta-M counterpart
                     self.phasa[lc] = sl.ssa * pa / (1.0 - sl.f * sl.ssa) - sl.ssa_s * pm;
                 }
-                let aureole =
-                    umu < 0.0 && (theta0 - thetap).abs() <= AUREOLE_DEG && (full || nadir);
                 for lu in 0..p.utau.len() {
                     let (q, t) = (self.lev_layer[lu], self.lev_taup[lu]);
                     let mut d =
@@ -756,6 +797,26 @@ impl Solver {
         self.pl_mu = pl_mu;
         self.pl_mu0 = pl_mu0;
     }
+}
+
+/// `Σ a_i b_i` over the shorter of the two, with four partial sums (vectorisable).
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
 }
 
 /// Per layer: `e^{-k_j Δ}`, `e^{-a/μ0}`, `e^{-Δ/μ0}`; per output level `t` in `[a, b]`:
