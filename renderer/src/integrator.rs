@@ -2,21 +2,23 @@
 //! and the sky dome, BRDF sampling, multiple importance sampling (power heuristic) between them, cast shadows,
 //! terrain-reflected light (the "reflected background" term of eq. 2) and Russian roulette.
 //!
-//! Diffuse vertices spend two rays: a shadow ray to the sun and one continuation ray drawn from a mixture of
-//! the sky sampler and cosine sampling, which collects the sky if it escapes and the terrain-reflected light
-//! if it hits (one-sample MIS with the mixture pdf). Glossy vertices use NEE of sun and sky plus BRDF
-//! sampling, all combined with the power heuristic.
+//! Every vertex spends two rays: a shadow ray to the sun and one continuation ray drawn from a mixture of
+//! the sky sampler and the BRDF sampler (cosine sampling on diffuse vertices), which collects the sky if it
+//! escapes and the terrain-reflected light if it hits (one-sample MIS with the mixture pdf, i.e. the
+//! balance heuristic). On glossy vertices the continuation ray also collects the solar disc, weighted
+//! against the sun's next-event estimate by the power heuristic.
 use crate::accel::{Hit, offset_origin};
 use crate::mesh::SurfaceKind;
 use crate::sampling::{Frame, cosine_hemisphere, power_heuristic};
 use crate::scene::Scene;
-use crate::spectrum::{add_reflected, update_throughput};
+use crate::spectrum::{LobeWeights, add_reflected, add_reflected_pair, update_throughput};
 use crate::surface::ReflectanceRef;
 use glam::DVec3;
 use rand::RngExt;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-/// Probability of drawing a diffuse vertex's continuation ray from the sky sampler (else cosine).
+/// Probability of drawing a diffuse vertex's continuation ray from the sky sampler (else cosine); a glossy
+/// vertex uses `P_SKY · (1 − k_s)` (its specular share goes to BRDF sampling).
 pub const P_SKY: f64 = 0.8;
 
 /// Per-thread buffers of one band vector each.
@@ -147,30 +149,53 @@ impl Scene {
             let t_in = if first { None } else { Some(&throughput[..]) };
             let diffuse = brdf.is_lambertian();
 
+            // The continuation ray is drawn from the sky sampler (∝ L cosθ) with probability `p_sky`, else
+            // from the BRDF sampler (cosine-weighted on diffuse vertices, so terrain below the horizon and
+            // dark sky regions are reached too); it is weighted by the mixture pdf (one-sample MIS).
+            let p_sky = match settings.sky_sampling {
+                SkySampling::Importance => P_SKY * (1.0 - brdf.specular_fraction()),
+                SkySampling::Brdf => 0.0,
+            };
+            // Mixture pdf of a continuation direction; `cell` is its sky cell (None below the horizon).
+            let mixture_pdf = |wi: DVec3, cell: Option<usize>, mu: f64| {
+                let p_brdf = if diffuse {
+                    wi.z * std::f64::consts::FRAC_1_PI
+                } else {
+                    brdf.pdf(wo, wi)
+                };
+                match cell {
+                    Some(c) if p_sky > 0.0 => {
+                        p_sky * self.sky.pdf_in_cell(c, mu) + (1.0 - p_sky) * p_brdf
+                    }
+                    _ => (1.0 - p_sky) * p_brdf,
+                }
+            };
+            let cell_of = |d: DVec3| (d.z > 0.0).then(|| self.sky.cell_of(d));
+
             // Next-event estimation: the solar disc. Diffuse vertices take the sun from here alone; glossy
-            // ones weight it against BRDF sampling (power heuristic).
+            // ones weight it against the continuation ray's mixture (power heuristic). Its contribution is
+            // added together with the sky's below (one pass over the bands).
             let wi_w = self.sun.sample(rng.random(), rng.random());
             let wi = frame.to_local(wi_w);
-            let mut sun_seen = false;
+            let mut sun_term = LobeWeights::ZERO;
             if wi.z > 0.0 {
                 let f = brdf.eval(wo, wi);
                 if !f.is_zero() {
                     counts.shadow += 1;
                     if self.accel.unoccluded(origin, wi_w, f64::INFINITY) {
-                        sun_seen = true;
                         let w = if diffuse {
                             1.0
                         } else {
-                            power_heuristic(self.sun.pdf(), brdf.pdf(wo, wi))
+                            power_heuristic(self.sun.pdf(), mixture_pdf(wi, cell_of(wi_w), wi_w.z))
                         };
-                        add_reflected(acc, t_in, rho, f, &self.sun.irradiance_normal, wi.z * w);
+                        sun_term = f.scaled(wi.z * w);
                     }
                 }
             }
             if depth == 0 {
                 if let Some(a) = aux.as_deref_mut() {
                     a.cos_incidence = frame.to_local(self.sun.direction).z.max(0.0);
-                    a.sun_visible = if sun_seen { 1.0 } else { 0.0 };
+                    a.sun_visible = if sun_term.is_zero() { 0.0 } else { 1.0 };
                     if settings.sky_view_ray {
                         let d = frame.to_world(cosine_hemisphere(rng.random(), rng.random()));
                         counts.shadow += 1;
@@ -184,100 +209,85 @@ impl Scene {
                 }
             }
 
-            let (wi_w, f, pdf) = if diffuse {
-                // One ray for the sky and the terrain-reflected light: drawn from the sky sampler (∝ L cosθ)
-                // with probability P_SKY, else cosine-weighted over the local hemisphere (so terrain below the
-                // horizon and dark sky regions are reached too); weighted by the mixture pdf.
-                let p_sky = match settings.sky_sampling {
-                    SkySampling::Importance => P_SKY,
-                    SkySampling::Brdf => 0.0,
-                };
-                let wi_w = if rng.random::<f64>() < p_sky {
-                    self.sky
-                        .sample([rng.random(), rng.random(), rng.random()])
-                        .0
+            // The continuation: Some((hit, direction, f·cosθ, pdf)) when the path goes on.
+            let next = 'cont: {
+                let (wi_w, sky_cell) = if p_sky > 0.0 && rng.random::<f64>() < p_sky {
+                    let (d, c, _) = self.sky.sample([rng.random(), rng.random(), rng.random()]);
+                    (d, Some(c))
+                } else if diffuse {
+                    let d = frame.to_world(cosine_hemisphere(rng.random(), rng.random()));
+                    (d, cell_of(d))
                 } else {
-                    frame.to_world(cosine_hemisphere(rng.random(), rng.random()))
+                    let Some((wi, _)) = brdf.sample(wo, [rng.random(), rng.random(), rng.random()])
+                    else {
+                        break 'cont None;
+                    };
+                    let d = frame.to_world(wi);
+                    (d, cell_of(d))
                 };
                 let wi = frame.to_local(wi_w);
                 if wi.z <= 0.0 {
-                    break;
+                    break 'cont None;
                 }
-                let pdf = if p_sky > 0.0 {
-                    p_sky * self.sky.pdf(wi_w) + (1.0 - p_sky) * wi.z * std::f64::consts::FRAC_1_PI
+                let (f, pdf) = (
+                    brdf.eval(wo, wi).scaled(wi.z),
+                    mixture_pdf(wi, sky_cell, wi_w.z),
+                );
+                if f.is_zero() || !(pdf > 0.0) {
+                    break 'cont None;
+                }
+                counts.bounce += 1;
+                // After the last collected bounce only visibility matters: stop at the first hit.
+                let hit = if depth == settings.max_bounces {
+                    if !self.accel.unoccluded(origin, wi_w, f64::INFINITY) {
+                        break 'cont None;
+                    }
+                    None
                 } else {
-                    wi.z * std::f64::consts::FRAC_1_PI
+                    self.accel.closest(origin, wi_w, f64::INFINITY)
                 };
-                (wi_w, brdf.eval(wo, wi).scaled(wi.z), pdf)
-            } else {
-                // Glossy: NEE of the sky (MIS) plus BRDF sampling that also collects sky and sun (MIS).
-                let nee_sky = settings.sky_sampling == SkySampling::Importance;
-                let (wi_w, cell, pdf_l) =
-                    self.sky.sample([rng.random(), rng.random(), rng.random()]);
-                let wi = frame.to_local(wi_w);
-                if nee_sky && wi.z > 0.0 && pdf_l > 0.0 {
-                    let f = brdf.eval(wo, wi);
-                    if !f.is_zero() {
-                        counts.shadow += 1;
-                        if self.accel.unoccluded(origin, wi_w, f64::INFINITY) {
-                            let w = power_heuristic(pdf_l, brdf.pdf(wo, wi));
-                            if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
-                                a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), w / pdf_l);
-                            }
+                if let Some(h) = hit {
+                    break 'cont Some((h, wi_w, f, pdf));
+                }
+                // Escaped: sky (and sun for glossy vertices) above the horizon, the outside ground below.
+                let k = 1.0 / pdf;
+                match sky_cell {
+                    Some(cell) => {
+                        if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
+                            a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), k);
+                        }
+                        add_reflected_pair(
+                            acc,
+                            t_in,
+                            rho,
+                            sun_term,
+                            &self.sun.irradiance_normal,
+                            f.scaled(k),
+                            self.sky.radiance(cell),
+                        );
+                        sun_term = LobeWeights::ZERO;
+                        if !diffuse && self.sun.contains(wi_w) {
+                            let w = power_heuristic(pdf, self.sun.pdf());
                             add_reflected(
                                 acc,
                                 t_in,
                                 rho,
                                 f,
-                                self.sky.radiance(cell),
-                                wi.z * w / pdf_l,
+                                &self.sun.irradiance_normal,
+                                k * w * self.sun.pdf(),
                             );
                         }
                     }
+                    None => add_reflected(acc, t_in, rho, f, &self.outside_radiance, k),
                 }
-                let Some((wi, pdf)) = brdf.sample(wo, [rng.random(), rng.random(), rng.random()])
-                else {
-                    break;
-                };
-                (frame.to_world(wi), brdf.eval(wo, wi).scaled(wi.z), pdf)
+                None
             };
-            if f.is_zero() || !(pdf > 0.0) {
-                break;
+            if !sun_term.is_zero() {
+                add_reflected(acc, t_in, rho, sun_term, &self.sun.irradiance_normal, 1.0);
             }
-            counts.bounce += 1;
-            let Some(h) = self.accel.closest(origin, wi_w, f64::INFINITY) else {
-                // Escaped: sky (and sun for glossy vertices) above the horizon, the outside ground below.
-                let k = 1.0 / pdf;
-                if wi_w.z > 0.0 {
-                    let cell = self.sky.cell_of(wi_w);
-                    let w = if diffuse || settings.sky_sampling == SkySampling::Brdf {
-                        1.0
-                    } else {
-                        power_heuristic(pdf, self.sky.pdf(wi_w))
-                    };
-                    if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
-                        a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), k * w);
-                    }
-                    add_reflected(acc, t_in, rho, f, self.sky.radiance(cell), k * w);
-                    if !diffuse && self.sun.contains(wi_w) {
-                        let w = power_heuristic(pdf, self.sun.pdf());
-                        add_reflected(
-                            acc,
-                            t_in,
-                            rho,
-                            f,
-                            &self.sun.irradiance_normal,
-                            k * w * self.sun.pdf(),
-                        );
-                    }
-                } else {
-                    add_reflected(acc, t_in, rho, f, &self.outside_radiance, k);
-                }
+            let Some((h, wi_w, f, pdf)) = next else {
                 break;
             };
-            if depth == settings.max_bounces {
-                break;
-            }
             update_throughput(throughput, first, rho, f.scaled(1.0 / pdf));
             first = false;
             if depth + 1 >= settings.rr_depth {
