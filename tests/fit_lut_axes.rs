@@ -40,7 +40,7 @@ fn lut_scenario(dir: &std::path::Path, axes: &str, tolerance: f64) -> Scenario {
 
 #[test]
 fn physical_axes_meet_the_tolerance_with_fewer_evaluations() {
-    let tol = 5e-4;
+    let tol = 1e-4;
     let d1 = tempfile::tempdir().unwrap();
     let phys = lut_scenario(d1.path(), "physical", tol).lut.unwrap();
     let d2 = tempfile::tempdir().unwrap();
@@ -48,13 +48,13 @@ fn physical_axes_meet_the_tolerance_with_fewer_evaluations() {
     println!("physical {phys:?}\nlinear {lin:?}");
     assert!(phys.axes[0].contains("δ"), "{:?}", phys.axes);
     for info in [&phys, &lin] {
-        // the criterion held on the verified grid, and the finished table is within it at random points
-        assert!(info.midpoint_error.iter().all(|&e| e <= tol), "{info:?}");
+        // the predicted error met the criterion, and the finished table is within it at random points
+        assert!(info.predicted_error.iter().all(|&e| e <= tol), "{info:?}");
         let e = info.error.as_ref().unwrap();
         assert!(e.max_relative <= tol, "{e:?}");
     }
     assert!(
-        2 * phys.evaluations < lin.evaluations,
+        3 * phys.evaluations < 2 * lin.evaluations,
         "physical {} vs linear {} evaluations",
         phys.evaluations,
         lin.evaluations
@@ -68,8 +68,14 @@ fn a_tighter_tolerance_refines_and_a_loose_one_does_not() {
     let d2 = tempfile::tempdir().unwrap();
     let tight = lut_scenario(d2.path(), "physical", 5e-5).lut.unwrap();
     assert!(tight.nodes[0] > loose.nodes[0], "{loose:?} vs {tight:?}");
-    assert!(tight.midpoint_error.iter().all(|&e| e <= 5e-5), "{tight:?}");
-    assert!(loose.midpoint_error.iter().all(|&e| e <= 1e-2), "{loose:?}");
+    assert!(
+        tight.predicted_error.iter().all(|&e| e <= 5e-5),
+        "{tight:?}"
+    );
+    assert!(
+        loose.predicted_error.iter().all(|&e| e <= 1e-2),
+        "{loose:?}"
+    );
     let e = tight.error.as_ref().unwrap();
     assert!(e.max_relative <= 5e-5, "{e:?}");
 }

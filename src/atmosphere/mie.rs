@@ -259,24 +259,51 @@ pub fn legendre_moments(
     csca: f64,
     nmom: usize,
 ) -> Vec<f64> {
+    // ½ w P(μ) per node; the recurrence P_k = ((2k−1) μ P_{k−1} − (k−1) P_{k−2})/k runs over all nodes
+    // at once for each k (independent lanes instead of one dependent chain per node)
+    let n = s11_over_k2.len().min(mus.len()).min(wts.len());
+    let q: Vec<f64> = (0..n)
+        .map(|i| 0.5 * wts[i] * 4.0 * PI * s11_over_k2[i] / csca)
+        .collect();
+    let mus = &mus[..n];
     let mut chi = vec![0.0; nmom + 1];
-    for ((&v, &mu), &w) in s11_over_k2.iter().zip(mus).zip(wts) {
-        let p = 4.0 * PI * v / csca;
-        let (mut p0, mut p1) = (1.0, mu);
-        chi[0] += 0.5 * w * p;
-        if nmom >= 1 {
-            chi[1] += 0.5 * w * p * mu;
+    let mut p0 = vec![1.0; n];
+    let mut p1 = mus.to_vec();
+    chi[0] = dot(&q, &p0);
+    if nmom >= 1 {
+        chi[1] = dot(&q, &p1);
+    }
+    for (k, c) in chi.iter_mut().enumerate().skip(2) {
+        let a = (2 * k - 1) as f64 / k as f64;
+        let b = (k - 1) as f64 / k as f64;
+        for ((x0, x1), &mu) in p0.iter_mut().zip(p1.iter_mut()).zip(mus) {
+            let p2 = a * mu * *x1 - b * *x0;
+            *x0 = *x1;
+            *x1 = p2;
         }
-        for (k, c) in chi.iter_mut().enumerate().skip(2) {
-            let p2 = ((2 * k - 1) as f64 * mu * p1 - (k - 1) as f64 * p0) / k as f64;
-            *c += 0.5 * w * p * p2;
-            p0 = p1;
-            p1 = p2;
-        }
+        *c = dot(&q, &p1);
     }
     let deficit = (1.0 - chi[0]).max(0.0);
     let norm = chi[0] + deficit;
     chi.iter().map(|c| (c + deficit) / norm).collect()
+}
+
+/// Σ a_i b_i with four interleaved partial sums.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for j in 0..4 {
+            s[j] += x[j] * y[j];
+        }
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
 #[cfg(test)]

@@ -103,12 +103,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     if let Some(info) = &lut.lut {
         let tl = time_per_eval(&lut.problem, args.evals * 100, 1)?;
-        let mid = info
-            .midpoint_error
-            .iter()
-            .map(|e| format!("{e:.2e}"))
-            .collect::<Vec<_>>()
-            .join(", ");
+        let list = |v: &[f64]| {
+            v.iter()
+                .map(|e| format!("{e:.2e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mid = format!(
+            "{} (measured on the {:?} grid), predicted for the table [{}]",
+            list(&info.midpoint_error),
+            info.verified_nodes.as_ref().unwrap_or(&info.nodes),
+            list(&info.predicted_error)
+        );
         let rand = info.error.as_ref().map_or("not measured".into(), |e| {
             format!(
                 "random points ({}): max {:.2e}, rms {:.2e}",

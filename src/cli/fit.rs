@@ -102,14 +102,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let mid = if l.midpoint_error.is_empty() {
                 String::new()
             } else {
-                format!(
-                    "; midpoint error per axis of the {:?} grid [{}] (tolerance {:.1e})",
-                    l.verified_nodes.as_ref().unwrap_or(&l.nodes),
-                    l.midpoint_error
-                        .iter()
+                let list = |v: &[f64]| {
+                    v.iter()
                         .map(|e| format!("{e:.2e}"))
                         .collect::<Vec<_>>()
-                        .join(", "),
+                        .join(", ")
+                };
+                format!(
+                    "; midpoint error per axis of the {:?} grid [{}], predicted for the table [{}] (tolerance {:.1e})",
+                    l.verified_nodes.as_ref().unwrap_or(&l.nodes),
+                    list(&l.midpoint_error),
+                    list(&l.predicted_error),
                     l.tolerance.unwrap_or(f64::NAN)
                 )
             };
@@ -126,6 +129,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     "LUT interpolation error vs the direct model at {} random points (bands in use): max {:.3e} relative, rms {:.3e}",
                     e.test_points, e.max_relative, e.rms_relative
                 );
+                if let Some(t) = l.tolerance.filter(|t| e.max_relative > *t) {
+                    println!(
+                        "warning: the LUT error at random points exceeds lut_tolerance {t:.1e}: lower lut_tolerance or set lut_nodes"
+                    );
+                }
             }
         }
     }

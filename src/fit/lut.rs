@@ -1,5 +1,5 @@
 //! A look-up table of panel band radiance over the free parameters, built once from the direct forward
-//! model and interpolated (tensor-product Catmull–Rom cubic, C¹, linear ghost nodes at the edges) on a
+//! model and interpolated (tensor-product cubic Hermite with fourth-order slopes, C¹, O(h⁴)) on a
 //! uniform grid of physics-led coordinates ([`super::lut_axes`]: ln δ of eq. 25 and R within the box
 //! for a free (Cw, R) pair).
 //!
@@ -40,8 +40,11 @@ pub struct LutError {
 pub enum NodeRule {
     /// These counts per axis (`[forward] lut_nodes`).
     Fixed(Vec<usize>),
-    /// Start from `start` nodes per axis and halve the spacing of every axis whose largest relative error
-    /// at the midpoints between nodes exceeds `tolerance`, up to `max_nodes` per axis.
+    /// Start from `start` nodes per axis and halve the spacing of every axis whose predicted error exceeds
+    /// `tolerance`, up to `max_nodes` per axis. The largest relative error at the midpoints between nodes
+    /// is measured against the direct model; the finished table takes those midpoints as nodes, so its
+    /// error is predicted from the measured one and the convergence order observed between the last two
+    /// levels of that axis (e_fine ≈ e_mid / 2^p, p between 1 and 4; 2 before a second level exists).
     Adaptive {
         start: Vec<usize>,
         tolerance: f64,
@@ -69,6 +72,9 @@ pub struct LutInfo {
     /// nodes (so its own error is below it).
     #[serde(default)]
     pub verified_nodes: Option<Vec<usize>>,
+    /// Predicted largest relative error of the finished table per axis (see [`NodeRule::Adaptive`]).
+    #[serde(default)]
+    pub predicted_error: Vec<f64>,
     /// Direct-model evaluations the build took (nodes and midpoints).
     #[serde(default)]
     pub evaluations: usize,
@@ -108,51 +114,68 @@ const MAX_DIM: usize = 6;
 /// Halvings of an axis spacing at most (the refinement lattice's resolution).
 const MAX_LEVEL: u32 = 8;
 
-/// Catmull–Rom weights of the 4 nodes i−1..i+2 around unit coordinate `u` ∈ [0, 1] on `n` nodes. The
-/// ghost node beyond an edge is the cubic (quadratic, linear for fewer nodes) extrapolation of the nearest
-/// four, so the edge cells keep the interior's O(h⁴) accuracy (a linear ghost made them O(h²), which the
-/// midpoint criterion then refined needlessly) and the interpolant stays C¹.
-/// Returns (node, weight) pairs over a window of at most 4 nodes.
-fn axis_weights(u: f64, n: usize) -> [(usize, f64); 4] {
+/// Nodes one axis weight touches at most.
+const STENCIL: usize = 6;
+
+/// Weights of the nodes around unit coordinate `u` ∈ [0, 1] on `n` nodes: cubic Hermite on the cell
+/// [i, i+1] with node slopes from the fourth-order five-point difference
+/// m_j = (f_{j−2} − 8 f_{j−1} + 8 f_{j+1} − f_{j+2}) / 12. The interpolant is C¹ and exact for cubics, and
+/// its error is O(h⁴) everywhere with the leading term largest at the cell midpoint — so the midpoint
+/// criterion of [`NodeRule::Adaptive`] measures the worst case (Catmull–Rom's 3-point slopes leave an
+/// O(h³) term that vanishes at midpoints and was blind to it). Nodes beyond an edge are the cubic
+/// (quadratic, linear for fewer nodes) Lagrange extrapolation of the nearest four.
+/// Returns (node, weight) pairs over at most [`STENCIL`] distinct nodes.
+fn axis_weights(u: f64, n: usize) -> [(usize, f64); STENCIL] {
     let u = (u * (n - 1) as f64).clamp(0.0, (n - 1) as f64);
     let i = (u.floor() as usize).min(n - 2);
     let t = u - i as f64;
     let (t2, t3) = (t * t, t * t * t);
-    let w = [
-        0.5 * (-t3 + 2.0 * t2 - t),
-        0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
-        0.5 * (-3.0 * t3 + 4.0 * t2 + t),
-        0.5 * (t3 - t2),
-    ];
+    let (h00, h10) = (2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + t);
+    let (h01, h11) = (-2.0 * t3 + 3.0 * t2, t3 - t2);
+    // weights on the virtual nodes i−2 ..= i+3
+    let d = [1.0 / 12.0, -8.0 / 12.0, 0.0, 8.0 / 12.0, -1.0 / 12.0];
+    let mut v = [0.0; 6];
+    v[2] += h00;
+    v[3] += h01;
+    for k in 0..5 {
+        v[k] += h10 * d[k]; // slope at node i: nodes i−2..=i+2
+        v[k + 1] += h11 * d[k]; // slope at node i+1: nodes i−1..=i+3
+    }
     let m = n.min(4);
-    let ghost: &[f64] = match m {
-        2 => &[2.0, -1.0],
-        3 => &[3.0, -3.0, 1.0],
-        _ => &[4.0, -6.0, 4.0, -1.0],
+    // Lagrange weight of node j among 0..m at position x (node units)
+    let lagrange = |j: usize, x: f64| -> f64 {
+        (0..m)
+            .filter(|&k| k != j)
+            .map(|k| (x - k as f64) / (j as f64 - k as f64))
+            .product()
     };
-    let base = if n >= 4 {
-        i.saturating_sub(1).min(n - 4)
-    } else {
-        0
+    let mut out = [(i, 0.0); STENCIL];
+    let mut used = 0;
+    let mut add = |node: usize, w: f64| {
+        if let Some(e) = out[..used].iter_mut().find(|e| e.0 == node) {
+            e.1 += w;
+        } else {
+            out[used] = (node, w);
+            used += 1;
+        }
     };
-    let mut acc = [0.0; 4];
-    for (k, &wk) in w.iter().enumerate() {
-        let node = i as isize - 1 + k as isize;
-        if node < 0 {
-            for (j, c) in ghost.iter().enumerate() {
-                acc[j - base] += wk * c;
+    for (k, &w) in v.iter().enumerate() {
+        let x = i as isize - 2 + k as isize;
+        if w == 0.0 {
+            continue;
+        }
+        if x < 0 {
+            for j in 0..m {
+                add(j, w * lagrange(j, x as f64));
             }
-        } else if node as usize >= n {
-            for (j, c) in ghost.iter().enumerate() {
-                acc[n - 1 - j - base] += wk * c;
+        } else if x as usize >= n {
+            let mirrored = (n - 1) as f64 - x as f64;
+            for j in 0..m {
+                add(n - 1 - j, w * lagrange(j, mirrored));
             }
         } else {
-            acc[node as usize - base] += wk;
+            add(x as usize, w);
         }
-    }
-    let mut out = [(base, 0.0); 4];
-    for j in 0..m {
-        out[j] = (base + j, acc[j]);
     }
     out
 }
@@ -160,16 +183,16 @@ fn axis_weights(u: f64, n: usize) -> [(usize, f64); 4] {
 /// Tensor-product interpolation of node rows `values` (`n_out` each, row-major over `nodes`) at `u`.
 fn interpolate(nodes: &[usize], values: &[f64], n_out: usize, u: &[f64], out: &mut [f64]) {
     let d = nodes.len();
-    let mut w = [[(0usize, 0.0f64); 4]; MAX_DIM];
+    let mut w = [[(0usize, 0.0f64); STENCIL]; MAX_DIM];
     for j in 0..d {
         w[j] = axis_weights(u[j], nodes[j]);
     }
     out[..n_out].fill(0.0);
-    for c in 0..4usize.pow(d as u32) {
+    for c in 0..STENCIL.pow(d as u32) {
         let (mut idx, mut weight, mut cc) = (0usize, 1.0f64, c);
         for j in 0..d {
-            let (node, wj) = w[j][cc % 4];
-            cc /= 4;
+            let (node, wj) = w[j][cc % STENCIL];
+            cc /= STENCIL;
             weight *= wj;
             idx = idx * nodes[j] + node;
         }
@@ -193,6 +216,15 @@ struct Discrepancy {
 }
 
 impl Discrepancy {
+    fn to_error(&self, test_points: usize) -> LutError {
+        LutError {
+            test_points,
+            max_relative: self.max_rel,
+            rms_relative: (self.sum2 / self.count.max(1) as f64).sqrt(),
+            max_abs_w_m2_sr_um: self.max_abs,
+        }
+    }
+
     /// Accumulate the outputs `used` marks (all when empty).
     fn add(&mut self, direct: &[f64], lut: &[f64], used: &[bool]) {
         for (k, (a, b)) in direct.iter().zip(lut).enumerate() {
@@ -299,6 +331,38 @@ impl Evaluated<'_> {
     }
 }
 
+/// Seed of the random check points.
+const CHECK_SEED: u64 = 0x1;
+
+/// `n` seeded uniform points in the box.
+fn random_points(bounds: &[(f64, f64)], n: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            bounds
+                .iter()
+                .map(|&(lo, hi)| rng.random_range(lo..hi))
+                .collect()
+        })
+        .collect()
+}
+
+/// Direct-model rows at `points` (in parallel).
+fn direct_rows(inner: &dyn PanelForwardModel, points: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
+    let n_out = inner.n_panels() * inner.n_bands();
+    points
+        .par_iter()
+        .map_init(
+            || vec![0.0; inner.scratch_len()],
+            |scratch, p| {
+                let mut out = vec![0.0; n_out];
+                inner.band_radiance_into(p, scratch, &mut out)?;
+                Ok(out)
+            },
+        )
+        .collect()
+}
+
 /// Nodes of an axis that starts with `start` nodes after `level` halvings of its spacing.
 fn nodes_at(start: usize, level: u32) -> usize {
     ((start - 1) << level) + 1
@@ -310,11 +374,14 @@ impl LutModel {
     /// `used` marks the outputs (panel-major, `p * n_bands + b`) the objective uses; the errors are
     /// measured over those (all outputs when empty): a band left out of the fit (a saturated absorption
     /// band with near-zero radiance) must not drive the node count.
+    /// `test_points` seeded random points check the finished table against the direct model (and
+    /// steer the refinement of an adaptive one); their error is in [`LutInfo::error`].
     pub fn build(
         inner: &dyn PanelForwardModel,
         coords: &LutCoords,
         rule: &NodeRule,
         used: &[bool],
+        test_points: usize,
     ) -> Result<Self> {
         let d = inner.param_names().len();
         let start = match rule {
@@ -346,6 +413,10 @@ impl LutModel {
         let mut midpoint_error = Vec::new();
         let mut tolerance = None;
         let mut verified_nodes: Option<Vec<usize>> = None;
+        let mut checked: Option<LutError> = None;
+        let mut predicted_error = Vec::new();
+        // midpoint error of each axis at its previous level (for the observed convergence order)
+        let mut previous: Vec<Option<f64>> = vec![None; d];
         let n_out = inner.n_panels() * inner.n_bands();
         if let NodeRule::Adaptive {
             tolerance: tol,
@@ -354,59 +425,105 @@ impl LutModel {
         } = rule
         {
             tolerance = Some(*tol);
+            // the finished table is also checked at seeded random points before it is accepted: where
+            // the predicted error was optimistic, the axis with the largest one is refined further
+            let checks = random_points(&coords.bounds, test_points, CHECK_SEED);
+            let check_rows = direct_rows(inner, &checks)?;
             loop {
-                let nodes: Vec<usize> = (0..d).map(|j| nodes_at(start[j], levels[j])).collect();
-                let mut keys = ev.grid_keys(&levels);
-                let mids: Vec<Vec<Key>> = (0..d).map(|j| ev.midpoint_keys(&levels, j)).collect();
-                keys.extend(mids.iter().flatten());
-                ev.ensure(&keys)?;
-                let values = ev.table(&levels);
-                let mut lut = vec![0.0; n_out];
-                midpoint_error = mids
-                    .iter()
-                    .map(|m| {
-                        let mut e = Discrepancy::default();
-                        for k in m {
-                            interpolate(&nodes, &values, n_out, &ev.unit(k), &mut lut);
-                            e.add(&ev.rows[k], &lut, used);
+                loop {
+                    let nodes: Vec<usize> = (0..d).map(|j| nodes_at(start[j], levels[j])).collect();
+                    let mut keys = ev.grid_keys(&levels);
+                    let mids: Vec<Vec<Key>> =
+                        (0..d).map(|j| ev.midpoint_keys(&levels, j)).collect();
+                    keys.extend(mids.iter().flatten());
+                    ev.ensure(&keys)?;
+                    let values = ev.table(&levels);
+                    let mut lut = vec![0.0; n_out];
+                    midpoint_error = mids
+                        .iter()
+                        .map(|m| {
+                            let mut e = Discrepancy::default();
+                            for k in m {
+                                interpolate(&nodes, &values, n_out, &ev.unit(k), &mut lut);
+                                e.add(&ev.rows[k], &lut, used);
+                            }
+                            e.max_rel
+                        })
+                        .collect();
+                    predicted_error = (0..d)
+                        .map(|j| {
+                            let e = midpoint_error[j];
+                            let order = match previous[j] {
+                                Some(p) if p > 0.0 && e > 0.0 => (p / e).log2().clamp(1.0, 4.0),
+                                _ => 2.0,
+                            };
+                            e / 2f64.powf(order)
+                        })
+                        .collect();
+                    let mut refined = false;
+                    for j in 0..d {
+                        if predicted_error[j] > *tol
+                            && levels[j] < MAX_LEVEL
+                            && nodes_at(start[j], levels[j] + 1) <= *max_nodes
+                        {
+                            previous[j] = Some(midpoint_error[j]);
+                            levels[j] += 1;
+                            refined = true;
                         }
-                        e.max_rel
-                    })
-                    .collect();
-                let mut refined = false;
-                for j in 0..d {
-                    if midpoint_error[j] > *tol
-                        && levels[j] < MAX_LEVEL
-                        && nodes_at(start[j], levels[j] + 1) <= *max_nodes
-                    {
-                        levels[j] += 1;
-                        refined = true;
+                    }
+                    if !refined {
+                        break;
                     }
                 }
-                if !refined {
-                    break;
+                let verified = levels.clone();
+                // The verified midpoints are direct-model values: an axis whose midpoints exist at every
+                // node of the others becomes twice as fine at no cost (its error then well below the
+                // verified bound, O(h⁴)); the reported midpoint error stays that of the verified grid.
+                for j in 0..d {
+                    let mut finer = levels.clone();
+                    finer[j] += 1;
+                    if levels[j] < MAX_LEVEL
+                        && ev.grid_keys(&finer).iter().all(|k| ev.rows.contains_key(k))
+                    {
+                        levels = finer;
+                    }
                 }
-            }
-            // The verified midpoints are direct-model values: an axis whose midpoints exist at every
-            // node of the others becomes twice as fine at no cost (its error then well below the
-            // verified bound, O(h⁴)); the reported midpoint error stays that of the verified grid.
-            for j in 0..d {
-                let mut finer = levels.clone();
-                finer[j] += 1;
-                if levels[j] < MAX_LEVEL
-                    && ev.grid_keys(&finer).iter().all(|k| ev.rows.contains_key(k))
-                {
-                    verified_nodes = Some(verified_nodes.unwrap_or_else(|| {
-                        (0..d).map(|k| nodes_at(start[k], levels[k])).collect()
-                    }));
-                    levels = finer;
+                let nodes: Vec<usize> = (0..d).map(|j| nodes_at(start[j], levels[j])).collect();
+                let values = ev.table(&levels);
+                let mut e = Discrepancy::default();
+                let (mut lut, mut u) = (vec![0.0; n_out], [0.0; MAX_DIM]);
+                for (p, row) in checks.iter().zip(&check_rows) {
+                    coords.to_unit(p, &mut u);
+                    interpolate(&nodes, &values, n_out, &u[..d], &mut lut);
+                    e.add(row, &lut, used);
+                }
+                let refinable = |j: usize| {
+                    verified[j] < MAX_LEVEL && nodes_at(start[j], verified[j] + 1) <= *max_nodes
+                };
+                let worst = (0..d)
+                    .filter(|&j| refinable(j))
+                    .max_by(|&a, &b| predicted_error[a].total_cmp(&predicted_error[b]));
+                match worst {
+                    Some(j) if e.max_rel > *tol => {
+                        previous[j] = Some(midpoint_error[j]);
+                        levels = verified;
+                        levels[j] += 1;
+                    }
+                    _ => {
+                        checked = Some(e.to_error(checks.len()));
+                        if levels != verified {
+                            verified_nodes =
+                                Some((0..d).map(|k| nodes_at(start[k], verified[k])).collect());
+                        }
+                        break;
+                    }
                 }
             }
         } else {
             ev.ensure(&ev.grid_keys(&levels))?;
         }
         let nodes: Vec<usize> = (0..d).map(|j| nodes_at(start[j], levels[j])).collect();
-        Ok(Self {
+        let mut lut = Self {
             names: inner.param_names().to_vec(),
             coords: coords.clone(),
             values: ev.table(&levels),
@@ -419,6 +536,7 @@ impl LutModel {
                 tolerance,
                 midpoint_error,
                 verified_nodes,
+                predicted_error,
                 evaluations: ev.rows.len(),
                 nodes: nodes.clone(),
                 key: String::new(),
@@ -428,7 +546,14 @@ impl LutModel {
                 error: None,
             },
             nodes,
-        })
+        };
+        match checked {
+            Some(e) => lut.info.error = Some(e),
+            None => {
+                lut.measure_error(inner, test_points, CHECK_SEED)?;
+            }
+        }
+        Ok(lut)
     }
 
     /// Report information (nodes, key, cache, build time, measured error).
@@ -444,16 +569,7 @@ impl LutModel {
         n: usize,
         seed: u64,
     ) -> Result<LutError> {
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
-        let points: Vec<Vec<f64>> = (0..n)
-            .map(|_| {
-                self.coords
-                    .bounds
-                    .iter()
-                    .map(|&(lo, hi)| rng.random_range(lo..hi))
-                    .collect()
-            })
-            .collect();
+        let points = random_points(&self.coords.bounds, n, seed);
         let n_out = self.n_panels * self.n_bands;
         let pairs = points
             .par_iter()
@@ -471,12 +587,7 @@ impl LutModel {
         for (direct, lut) in &pairs {
             e.add(direct, lut, &self.used);
         }
-        let err = LutError {
-            test_points: n,
-            max_relative: e.max_rel,
-            rms_relative: (e.sum2 / e.count.max(1) as f64).sqrt(),
-            max_abs_w_m2_sr_um: e.max_abs,
-        };
+        let err = e.to_error(n);
         self.info.error = Some(err.clone());
         Ok(err)
     }
@@ -528,9 +639,10 @@ impl LutModel {
         let mut lut = match path.as_deref().filter(|p| p.exists()) {
             Some(p) => match Self::load(p, &key, inner, coords) {
                 Ok(l) => l,
-                Err(_) => Self::build(inner, coords, rule, used)?, // stale or foreign file: rebuild
+                // stale or foreign file: rebuild
+                Err(_) => Self::build(inner, coords, rule, used, test_points)?,
             },
-            None => Self::build(inner, coords, rule, used)?,
+            None => Self::build(inner, coords, rule, used, test_points)?,
         };
         lut.used = used.to_vec();
         lut.info.key = key;
@@ -542,7 +654,9 @@ impl LutModel {
         if let (Some(p), false) = (&path, lut.info.from_cache) {
             lut.save(p)?;
         }
-        lut.measure_error(inner, test_points, 0x1u64)?;
+        if lut.info.from_cache {
+            lut.measure_error(inner, test_points, CHECK_SEED)?;
+        }
         Ok(lut)
     }
 
@@ -620,6 +734,7 @@ impl LutModel {
                 tolerance: record.tolerance,
                 midpoint_error: record.midpoint_error,
                 verified_nodes: record.verified_nodes,
+                predicted_error: record.predicted_error,
                 evaluations: record.evaluations,
                 nodes: record.nodes,
                 key: key.into(),
@@ -641,6 +756,7 @@ struct Stored {
     tolerance: Option<f64>,
     midpoint_error: Vec<f64>,
     verified_nodes: Option<Vec<usize>>,
+    predicted_error: Vec<f64>,
     evaluations: usize,
     build_time_s: f64,
 }
@@ -654,6 +770,7 @@ impl Stored {
             tolerance: l.info.tolerance,
             midpoint_error: l.info.midpoint_error.clone(),
             verified_nodes: l.info.verified_nodes.clone(),
+            predicted_error: l.info.predicted_error.clone(),
             evaluations: l.info.evaluations,
             build_time_s: l.info.build_time_s,
         }
@@ -714,8 +831,8 @@ impl PanelForwardModel for LutModel {
 mod tests {
     use super::axis_weights;
 
-    /// Weights reproduce quadratics exactly on ≥ 3 nodes (edge cells included: the ghost node is
-    /// extrapolated, not linear), lines on 2, cubics at cell midpoints on ≥ 4 nodes, and sum to 1.
+    /// Weights reproduce cubics exactly on ≥ 4 nodes (edge cells included: the ghost nodes are
+    /// extrapolated, not linear), quadratics on 3, lines on 2, and sum to 1.
     #[test]
     fn weights_are_exact_for_low_order_polynomials() {
         for n in [2usize, 3, 4, 5, 9] {
@@ -730,7 +847,7 @@ mod tests {
                     assert!((v - cubic(u)).abs() < 1e-12, "midpoint n {n} u {u}");
                 }
             }
-            let degree = (n.min(3) - 1) as i32;
+            let degree = (n.min(4) - 1) as i32;
             let f = |x: f64| {
                 (0..=degree)
                     .map(|k| (k as f64 + 0.5) * x.powi(k))
