@@ -181,3 +181,68 @@ pub fn offset_origin(p: DVec3, n: DVec3) -> DVec3 {
     let scale = 1.0 + p.abs().max_element();
     p + n * (2e-5 * scale)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::HeightField;
+    use rand::{RngExt, SeedableRng};
+
+    /// Our dispatched traversal loops against obvhs's own `ray_traverse` / `ray_traverse_miss` on the same
+    /// BVH: the same hits (triangle and distance, bit for bit) and the same occlusion answers.
+    #[test]
+    fn dispatched_traversal_matches_obvhs_reference_traversal() {
+        let n = 40;
+        let heights = (0..n * n)
+            .map(|i| {
+                let (x, y) = ((i % n) as f64, (i / n) as f64);
+                3.0 * (x / 5.0).sin() * (y / 7.0).cos() + 0.5 * ((x + y) / 1.3).sin()
+            })
+            .collect();
+        let dem = HeightField {
+            nx: n,
+            ny: n,
+            gsd_m: 1.0,
+            heights_m: heights,
+        };
+        let accel = Accel::build_for_rendering(&Mesh::terrain(&dem, -5.0));
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
+        let (mut hits, mut blocked) = (0, 0);
+        for _ in 0..4000 {
+            let o = DVec3::new(
+                rng.random_range(-22.0..22.0),
+                rng.random_range(-22.0..22.0),
+                rng.random_range(0.0..12.0),
+            );
+            let d = DVec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            )
+            .normalize();
+            let ray = Accel::ray(o, d, f64::INFINITY);
+            let tris = &accel.tris;
+            let mut want = RayHit::none();
+            let want_hit = accel
+                .bvh
+                .ray_traverse(ray, &mut want, |r, id| tris[id].intersect(r));
+            let got = closest_hit(&accel.bvh, tris, &ray);
+            assert_eq!(got.t < ray.tmax, want_hit);
+            if want_hit {
+                hits += 1;
+                assert_eq!(got.t.to_bits(), want.t.to_bits());
+                assert_eq!(got.primitive_id, want.primitive_id);
+            }
+            let want_miss = accel
+                .bvh
+                .ray_traverse_miss(ray, |r, id| tris[id].intersect(r));
+            assert_eq!(accel.unoccluded(o, d, f64::INFINITY), want_miss);
+            assert_eq!(misses_all_generic(&accel.bvh, tris, &ray), want_miss);
+            blocked += usize::from(!want_miss);
+        }
+        assert!(
+            hits > 1000 && blocked > 1000,
+            "{hits} hits, {blocked} blocked"
+        );
+    }
+}

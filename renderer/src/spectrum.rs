@@ -215,6 +215,36 @@ mod tests {
         assert!((acc[0] - (1.0 + 2.0 * 2.0 * (0.5 * 0.2 + 0.1) * 10.0)).abs() < 1e-12);
         assert!((acc[1] - (2.0 + 2.0 * 3.0 * (0.5 * 0.4 + 0.1) * 20.0)).abs() < 1e-12);
     }
+
+    #[test]
+    fn reflected_pair_matches_two_single_passes() {
+        let (rho, ea, eb, t) = (
+            [0.2, 0.4, 0.7],
+            [10.0, 20.0, 5.0],
+            [1.0, 3.0, 9.0],
+            [2.0, 0.5, 1.5],
+        );
+        let (a, b) = (
+            LobeWeights {
+                diffuse: 0.5,
+                specular: 0.1,
+            },
+            LobeWeights {
+                diffuse: 0.25,
+                specular: 0.3,
+            },
+        );
+        for throughput in [None, Some(&t[..])] {
+            let mut want = vec![1.0, 2.0, 3.0];
+            add_reflected(&mut want, throughput, &rho, a, &ea, 1.0);
+            add_reflected(&mut want, throughput, &rho, b, &eb, 1.0);
+            let mut got = vec![1.0, 2.0, 3.0];
+            add_reflected_pair(&mut got, throughput, &rho, a, &ea, b, &eb);
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() < 1e-12 * w.abs(), "{g} vs {w}");
+            }
+        }
+    }
 }
 
 /// `acc[b] += w · a[b] · e[b]`, with a = 1 when `a` is `None`.
