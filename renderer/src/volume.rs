@@ -12,9 +12,20 @@
 //! its top, the model's *ground-level* sky dome — and the irradiance of the ground. The column's optics
 //! (`chimes::scene::atmosphere::slab`) hold the part of a cloud below the sensor with its Mie ω and g (a
 //! cloud inside the column treated with the aerosol/Rayleigh g once made this mode ~26 % too bright at
-//! 414 nm). Expected agreement on a flat homogeneous ground with eq. 11: within ~2–3 % (bright in the blue:
-//! the ground-level sky used at the column top already contains the column's own diffuse light), tested in
+//! 414 nm). Expected agreement on a flat homogeneous ground with eq. 11: within ~2–3 %, tested in
 //! `tests/render_volumetric_flat.rs`; the estimate is unbiased in spp (error ∝ 1/√spp).
+//!
+//! Cause of that residual (measured on the test's scene at 256 spp, ρ = 0.3: +2.5 % at 414 nm falling to
+//! +1.8 % at 800 nm): the column's path radiance. Over a black ground the slab gives 26 % (414 nm) to 47 %
+//! (800 nm) more path radiance than the model's Lp, and that surplus is 40–87 % of the part driven by the
+//! sky entering at the top — the ground-level sky, which already holds the column's own diffuse light
+//! (Rayleigh and aerosol below the sensor and, above all, the cloud, whose forward-scattered sun makes up
+//! most of the red/NIR sky). With the cloud moved above the sensor the residual drops to +0.3 % at 800 nm
+//! (+1.45 % at 414 nm, where the column's Rayleigh/aerosol remain); the sun-driven part alone stays below Lp.
+//! A smaller share over bright ground likely comes from the same double counting in the ground–atmosphere
+//! coupling (the scene's sky includes sρ̄E/(π(1 − sρ̄)) for the whole atmosphere, and the slab back-scatters
+//! ground light again). The fix is an illumination of the column top without the column: the downwelling
+//! sky at the sensor level and the coupling of the air above it, which the 1-D model does not output yet.
 //!
 //! Spectral free-flight: one distance is sampled per event with a reference extinction σ̄ (band mean) and
 //! every band is weighted by σ_s,b e^{−σ_t,b t} / (σ̄ e^{−σ̄ t}) (or e^{−σ_t,b d}/e^{−σ̄ d} when passing through).
