@@ -106,24 +106,8 @@ fn parse_pair(s: &str) -> std::result::Result<(f64, f64), String> {
 
 /// Apply the `parameters` of a fit.json (dotted name → value) to a config.
 pub fn apply_fit(cfg: &mut AtmosphereConfig, fit_json: &std::path::Path) -> Result<()> {
-    let text = std::fs::read_to_string(fit_json)
-        .with_context(|| format!("reading {}", fit_json.display()))?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("{}: not JSON", fit_json.display()))?;
-    let params = v
-        .get("parameters")
-        .and_then(|p| p.as_object())
-        .with_context(|| {
-            format!(
-                "{}: field \"parameters\" (object of dotted name → number) missing",
-                fit_json.display()
-            )
-        })?;
-    for (k, val) in params {
-        let x = val
-            .as_f64()
-            .with_context(|| format!("{}: parameters.{k} is not a number", fit_json.display()))?;
-        cfg.set_param(k, x)
+    for (k, x) in chimes::sources::parameters::read_fit_parameters(fit_json)? {
+        cfg.set_param(&k, x)
             .with_context(|| format!("{}: parameters.{k}", fit_json.display()))?;
     }
     Ok(())

@@ -252,20 +252,24 @@ pub fn write_render(p: &PreparedScene, dir: &Path, progress: bool) -> anyhow::Re
 
 /// Write the sky dome the renderer sampled (after its normalisation to the diffuse irradiance and the
 /// ground back-scatter) as ENVI cubes with zenith cells as lines and azimuth cells as samples: radiance
-/// (W m⁻² sr⁻¹ µm⁻¹) and degree of polarisation (section 5.1). Nothing for a dome without DOP.
+/// (W m⁻² sr⁻¹ µm⁻¹) and degree of polarisation (section 5.1; 0 when the source has none). Nothing for
+/// the isotropic sky.
 fn write_sky_dome(p: &PreparedScene, dir: &Path) -> anyhow::Result<Option<(PathBuf, PathBuf)>> {
     let sky = &p.scene.sky;
-    if !sky.has_dop() {
+    let (edges, na) = sky.grid();
+    if edges.len() == 2 && na == 1 {
         return Ok(None);
     }
-    let (edges, na) = sky.grid();
     let nz = edges.len() - 1;
     let nb = p.bands.len();
     let mut rad = Vec::with_capacity(nz * na * nb);
     let mut dop = Vec::with_capacity(nz * na * nb);
     for c in 0..nz * na {
         rad.extend_from_slice(sky.radiance(c));
-        dop.extend_from_slice(sky.dop_bands(c).unwrap_or(&[]));
+        match sky.dop_bands(c) {
+            Some(d) => dop.extend_from_slice(d),
+            None => dop.extend(std::iter::repeat_n(0.0, nb)),
+        }
     }
     let header = |what: &str| {
         let mut h = EnviHeader::new(na, nz, nb, DataType::F32, Interleave::Bsq);
@@ -342,6 +346,7 @@ fn render_log(
         "samples_per_s": st.samples as f64 / st.trace_seconds.max(1e-9),
         "peak_rss_mb": peak_rss_mb(),
         "sky": { "model_dome": p.scene.sky.has_dop(), "grid": p.scene.sky.grid() },
+        "atmosphere": { "source": p.atmosphere_source, "parameters": p.atmosphere_parameters, "notes": p.atmosphere_notes },
         "outputs": { "cube": out.cube, "aux": out.aux, "sky": out.sky, "quicklook": out.quicklook, "quicklook_bands": out.rgb_bands },
     })
 }

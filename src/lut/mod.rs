@@ -188,6 +188,15 @@ impl LutSource {
             lut: format::load(dir)?,
         })
     }
+    /// The base configuration the table records (`provenance.base_config`), if any.
+    pub fn base_config(&self) -> Option<Result<crate::atmosphere::AtmosphereConfig>> {
+        self.lut.provenance.base_config.as_ref().map(|text| {
+            crate::atmosphere::AtmosphereConfig::from_toml_str(
+                text,
+                std::path::Path::new("lut.json:provenance.base_config"),
+            )
+        })
+    }
 }
 
 impl AtmosphereSource for LutSource {
@@ -202,11 +211,7 @@ impl AtmosphereSource for LutSource {
     }
     /// The base configuration's value when the table records one, else the middle node of the axis.
     fn get_param(&self, name: &str) -> Result<f64> {
-        if let Some(text) = &self.lut.provenance.base_config
-            && let Ok(cfg) = crate::atmosphere::AtmosphereConfig::from_toml_str(
-                text,
-                std::path::Path::new("lut.json:provenance.base_config"),
-            )
+        if let Some(Ok(cfg)) = self.base_config()
             && let Ok(v) = cfg.get_param(name)
         {
             return Ok(v);
@@ -222,6 +227,27 @@ impl AtmosphereSource for LutSource {
     }
     fn wavelength_nm(&self) -> Result<Vec<f64>> {
         Ok(self.lut.wavelength_nm.clone())
+    }
+    /// A table built by the embedded backend has the embedded model's dome at the same parameters (section
+    /// 5.1; the renderer rescales it to the table's diffuse irradiance); other tables have none.
+    fn sky_radiance_on_grid(
+        &self,
+        params: &[(String, f64)],
+        zenith_deg: &[f64],
+        azimuth_deg: &[f64],
+    ) -> Option<Result<crate::sources::SkyRadiance>> {
+        if self.lut.provenance.backend != "embedded" {
+            return None;
+        }
+        let cfg = self.base_config()?;
+        Some(cfg.and_then(crate::sources::EmbeddedSource::new).and_then(|e| {
+            e.sky_radiance_on_grid(params, zenith_deg, azimuth_deg)
+                .unwrap_or_else(|| Err(crate::error::ChimesError::invalid("sky", "no dome")))
+        }))
+    }
+    fn sky_radiance(&self, params: &[(String, f64)]) -> Option<Result<crate::sources::SkyRadiance>> {
+        let (z, a) = crate::sources::sky::dome_grid(9, 24);
+        self.sky_radiance_on_grid(params, &z, &a)
     }
     fn describe(&self) -> String {
         format!(

@@ -11,11 +11,16 @@
 //! [bands]
 //! preset = "hyspex"          # or file = "bands.csv" (centre_nm, fwhm_nm)
 //!
-//! [atmosphere]
+//! [atmosphere]                # exactly one of table / config / lut / import (docs/rt-sources.md)
 //! table = "atmosphere.csv"   # chimes atmosphere quantity table (wavelength_nm + the AtmosphereSpectrum columns)
 //! # config = "atm.toml"      # or the embedded model's configuration
-//! sun_zenith_deg = 37.5      # needed with `table` (a config gives its own sun)
-//! sun_azimuth_deg = 199.88
+//! # lut = "atm.lut"          # or a chimes LUT directory
+//! # import = { format = "libradtran", files = ["a0.out", "a1.out"], solar_zenith_deg = 37.5 }
+//! # parameters = "fit/fit.json"     # evaluate config/lut at a fit's parameters …
+//! # at = { "aerosol.aot550" = 0.2 } # … and/or at these values (they win)
+//! # sky_file = "sky.out"     # libRadtran sky-radiance run for the dome (sky_phi0_deg = its phi0)
+//! sun_zenith_deg = 37.5      # needed with `table` (the other sources give their own; checked if given)
+//! sun_azimuth_deg = 199.88   # needed with `table`, `import` and a LUT without a base config
 //! aerosol_ssa = 0.95         # used by the volumetric mode
 //! aerosol_g = 0.7
 //!
@@ -141,11 +146,29 @@ pub struct BandsConfig {
     pub file: Option<PathBuf>,
 }
 
+/// `[atmosphere]`: exactly one of `table`, `config`, `lut`, `import` (see `scene::source`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AtmosphereSource {
     pub table: Option<PathBuf>,
     pub config: Option<PathBuf>,
+    /// A chimes LUT directory (`chimes lut build|import`), evaluated at `parameters` + `at`.
+    pub lut: Option<PathBuf>,
+    /// Another program's output (`format`, `files`, options as for `chimes lut import`).
+    pub import: Option<crate::sources::import::ImportSpec>,
+    /// A `fit.json` whose `parameters` the source (config or lut) is evaluated at.
+    pub parameters: Option<PathBuf>,
+    /// Parameter values (dotted name → value), overriding those of `parameters`.
+    #[serde(default)]
+    pub at: std::collections::BTreeMap<String, f64>,
+    /// libRadtran sky-radiance run (`sources::libradtran_sky`) giving the dome's angular shape.
+    pub sky_file: Option<PathBuf>,
+    /// `phi0` of that run, degrees.
+    #[serde(default)]
+    pub sky_phi0_deg: f64,
+    /// Factor from its unit to W m⁻² sr⁻¹ µm⁻¹ (1 for mW m⁻² nm⁻¹).
+    #[serde(default = "one")]
+    pub sky_unit_factor: f64,
     pub sun_zenith_deg: Option<f64>,
     pub sun_azimuth_deg: Option<f64>,
     #[serde(default = "default_ssa")]

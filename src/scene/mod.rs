@@ -9,6 +9,7 @@ pub mod materials;
 pub mod meshes;
 pub mod setup;
 pub mod sky;
+pub mod source;
 
 pub use config::SceneConfig;
 pub use setup::{PreparedScene, prepare};

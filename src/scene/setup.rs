@@ -1,12 +1,10 @@
 //! From a scene file to a ready [`chimes_renderer::Scene`] and its render settings.
-use super::atmosphere::{
-    ColumnCloud, RenderAtmosphere, read_atmosphere_table, render_atmosphere, slab,
-};
+use super::atmosphere::{RenderAtmosphere, render_atmosphere, slab};
 use super::config::SceneConfig;
 use super::grid::read_grid;
 use super::materials::{library_materials, reflectance_cube_texture};
 use super::meshes::read_mesh;
-use crate::atmosphere::{AtmosphereConfig, AtmosphereModel, AtmosphereSpectrum};
+use crate::atmosphere::AtmosphereSpectrum;
 use crate::bands::BandSet;
 use crate::error::{ChimesError, Result};
 use chimes_renderer::{
@@ -27,6 +25,10 @@ pub struct PreparedScene {
     /// Seconds spent building the BVH and emitters.
     pub build_seconds: f64,
     pub triangles: usize,
+    /// The atmosphere source (`describe()`), the parameter values it was evaluated at, and its checks.
+    pub atmosphere_source: String,
+    pub atmosphere_parameters: Vec<(String, f64)>,
+    pub atmosphere_notes: Vec<String>,
 }
 
 fn resolve(base: &Path, p: &Path) -> PathBuf {
@@ -67,55 +69,16 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
         }
     };
     let nb = bands.len();
-    // Atmosphere and sun.
+    // Atmosphere, sun and sky, from whichever source `[atmosphere]` names.
     let a = &config.atmosphere;
-    let mut model_sky = None;
-    let mut column_cloud = None;
-    let (atm, sun_zenith, sun_azimuth) = match (&a.table, &a.config) {
-        (Some(t), None) => {
-            let (Some(z), Some(az)) = (a.sun_zenith_deg, a.sun_azimuth_deg) else {
-                return Err(ChimesError::invalid(
-                    "atmosphere",
-                    "a table needs sun_zenith_deg and sun_azimuth_deg",
-                ));
-            };
-            (
-                read_atmosphere_table(&resolve(base, t), z.to_radians().cos(), 1.0)?,
-                z,
-                az,
-            )
-        }
-        (None, Some(c)) => {
-            let cfg = AtmosphereConfig::from_file(resolve(base, c))?;
-            let (z, az) = cfg.solar_angles_deg()?;
-            let model = AtmosphereModel::new(&cfg)?;
-            column_cloud = ColumnCloud::from_config(&cfg);
-            let spectrum = model.compute(&cfg)?;
-            if super::sky::wants_model_dome(&config.sky, true)? {
-                model_sky = Some(super::sky::band_sky_dome(
-                    &model,
-                    &cfg,
-                    &bands,
-                    &config.sky,
-                )?);
-            }
-            (
-                spectrum,
-                a.sun_zenith_deg.unwrap_or(z),
-                a.sun_azimuth_deg.unwrap_or(az),
-            )
-        }
-        _ => {
-            return Err(ChimesError::invalid(
-                "atmosphere",
-                "give exactly one of table or config",
-            ));
-        }
+    let resolved = super::source::scene_atmosphere(a, &config.sky, base)?;
+    let model_sky = match &resolved.sky {
+        Some(s) => Some(super::sky::band_dome(s, &bands)?),
+        None => None,
     };
-    if model_sky.is_none() {
-        // Reject `model = "atmosphere"` with a table.
-        super::sky::wants_model_dome(&config.sky, a.config.is_some())?;
-    }
+    let column_cloud = resolved.column_cloud.clone();
+    let (sun_zenith, sun_azimuth) = (resolved.sun_zenith_deg, resolved.sun_azimuth_deg);
+    let atm = resolved.spectrum.clone();
     let ratm = render_atmosphere(&atm, &bands)?;
     // Terrain.
     let t = &config.terrain;
@@ -327,5 +290,8 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
         settings,
         build_seconds,
         triangles,
+        atmosphere_source: resolved.description,
+        atmosphere_parameters: resolved.parameters,
+        atmosphere_notes: resolved.notes,
     })
 }

@@ -1,55 +1,65 @@
-//! The sky dome of a render from the atmosphere model (paper section 5.1): the downwelling sky radiance on
-//! a zenith × azimuth grid ([`AtmosphereModel::sky_dome`]) with its Rayleigh degree of polarisation,
-//! convolved to the sensor bands (eq. 26) and handed to the renderer as its environment map. The renderer
-//! rescales it per band to the diffuse irradiance Eg(0) − E_dir, so only its angular shape matters for
-//! eq. 11; the shape is what makes shadows, slopes and glossy surfaces see the real sky.
+//! The sky dome of a render (paper section 5.1): the downwelling sky radiance of the atmosphere source on a
+//! zenith × azimuth grid — the embedded model's dome ([`AtmosphereModel::sky_dome`]) with its Rayleigh
+//! degree of polarisation, or one imported from another program (`sources::libradtran_sky`) — convolved to
+//! the sensor bands (eq. 26) and handed to the renderer as its environment map. The renderer rescales it
+//! per band to the diffuse irradiance Eg(0) − E_dir, so only its angular shape matters for eq. 11; the
+//! shape is what makes shadows, slopes and glossy surfaces see the real sky.
 use super::config::{SkyConfig, SkyModel};
 use crate::atmosphere::{AtmosphereConfig, AtmosphereModel};
 use crate::bands::BandSet;
 use crate::error::{ChimesError, Result};
+use crate::sources::SkyRadiance;
 
-/// Zenith cell centres (uniform in zenith angle within [0, 90)) and azimuth centres (k·360°/n).
-pub fn dome_grid(zenith_cells: usize, azimuth_cells: usize) -> (Vec<f64>, Vec<f64>) {
-    let dz = 90.0 / zenith_cells as f64;
-    let da = 360.0 / azimuth_cells as f64;
-    (
-        (0..zenith_cells).map(|i| (i as f64 + 0.5) * dz).collect(),
-        (0..azimuth_cells).map(|k| k as f64 * da).collect(),
-    )
-}
+pub use crate::sources::sky::dome_grid;
 
-/// Whether the configuration asks for the model's dome (`auto` does when the atmosphere is a model
-/// configuration rather than a table of quantities).
-pub fn wants_model_dome(sky: &SkyConfig, have_model: bool) -> Result<bool> {
+/// Whether the configuration asks for the source's dome (`auto` does when the source has one).
+pub fn wants_source_dome(sky: &SkyConfig, available: bool) -> Result<bool> {
     match sky.model {
-        SkyModel::Auto => Ok(have_model),
+        SkyModel::Auto => Ok(available),
         SkyModel::Isotropic => Ok(false),
-        SkyModel::Atmosphere if have_model => Ok(true),
+        SkyModel::Atmosphere if available => Ok(true),
         SkyModel::Atmosphere => Err(ChimesError::invalid(
             "sky.model",
-            "\"atmosphere\" needs [atmosphere] config = …(a table of quantities has no angular sky)",
+            "\"atmosphere\" needs a source with sky radiance: [atmosphere] config = …, a LUT built by the \
+             embedded backend, or sky_file = … (a table of quantities has no angular sky)",
         )),
     }
 }
 
-/// The model's sky dome convolved to `bands`, with the degree of polarisation per cell and band
-/// (radiance-weighted over each band's response).
-pub fn band_sky_dome(
-    model: &AtmosphereModel,
-    cfg: &AtmosphereConfig,
-    bands: &BandSet,
-    sky: &SkyConfig,
-) -> Result<chimes_renderer::SkyDome> {
+/// The dome grid of `[sky]` (zenith and azimuth cell centres).
+pub fn sky_grid(sky: &SkyConfig) -> Result<(Vec<f64>, Vec<f64>)> {
     if sky.zenith_cells == 0 || sky.azimuth_cells == 0 {
         return Err(ChimesError::invalid(
             "sky",
             "zenith_cells and azimuth_cells must be positive",
         ));
     }
-    let (zen, az) = dome_grid(sky.zenith_cells, sky.azimuth_cells);
-    let dome = model.sky_dome(cfg, &zen, &az)?;
-    let m = bands.matrix(&dome.wavelength_nm)?;
-    let (nz, na, nb, nw) = (zen.len(), az.len(), bands.len(), dome.wavelength_nm.len());
+    Ok(dome_grid(sky.zenith_cells, sky.azimuth_cells))
+}
+
+/// A spectral sky radiance convolved to `bands` (eq. 26), with the degree of polarisation per cell and
+/// band (radiance-weighted over each band's response) when the sky carries one.
+pub fn band_dome(sky: &SkyRadiance, bands: &BandSet) -> Result<chimes_renderer::SkyDome> {
+    sky.validate()?;
+    let n = sky.azimuth_deg.len();
+    if sky
+        .azimuth_deg
+        .iter()
+        .enumerate()
+        .any(|(k, a)| (a - k as f64 * 360.0 / n as f64).abs() > 1e-9)
+    {
+        return Err(ChimesError::invalid(
+            "sky azimuth_deg",
+            "the renderer's dome needs azimuths k·360°/n (resample the sky onto the dome grid first)",
+        ));
+    }
+    let m = bands.matrix(&sky.wavelength_nm)?;
+    let (nz, na, nb, nw) = (
+        sky.zenith_deg.len(),
+        sky.azimuth_deg.len(),
+        bands.len(),
+        sky.wavelength_nm.len(),
+    );
     let mut radiance = Vec::with_capacity(nz * na * nb);
     let mut dop = Vec::with_capacity(nz * na * nb);
     let mut l = vec![0.0; nw];
@@ -57,9 +67,9 @@ pub fn band_sky_dome(
     for iz in 0..nz {
         for ia in 0..na {
             for w in 0..nw {
-                let i = dome.index(w, iz, ia);
-                l[w] = dome.radiance_w_m2_sr_um[i];
-                lp[w] = dome.radiance_w_m2_sr_um[i] * dome.dop[i];
+                let i = sky.index(w, iz, ia);
+                l[w] = sky.radiance_w_m2_sr_um[i];
+                lp[w] = l[w] * sky.dop.as_ref().map_or(0.0, |d| d[i]);
             }
             let lb = m.apply_vec(&l)?;
             let lpb = m.apply_vec(&lp)?;
@@ -73,8 +83,22 @@ pub fn band_sky_dome(
             }
         }
     }
-    let d = chimes_renderer::SkyDome::new(&zen, na, nb, radiance)
-        .and_then(|d| d.with_dop(dop))
+    let d = chimes_renderer::SkyDome::new(&sky.zenith_deg, na, nb, radiance)
         .map_err(|e| ChimesError::invalid("sky dome", e.to_string()))?;
-    Ok(d)
+    if sky.dop.is_none() {
+        return Ok(d);
+    }
+    d.with_dop(dop)
+        .map_err(|e| ChimesError::invalid("sky dome", e.to_string()))
+}
+
+/// The model's sky dome on the `[sky]` grid convolved to `bands`.
+pub fn band_sky_dome(
+    model: &AtmosphereModel,
+    cfg: &AtmosphereConfig,
+    bands: &BandSet,
+    sky: &SkyConfig,
+) -> Result<chimes_renderer::SkyDome> {
+    let (zen, az) = sky_grid(sky)?;
+    band_dome(&model.sky_dome(cfg, &zen, &az)?.into(), bands)
 }

@@ -6,10 +6,14 @@
 //! radiative-transfer codes ([`ImportedSource`]): MODTRAN ([`modtran`]), 6S ([`sixs`]) and libRadtran
 //! ([`libradtran`]). Formats, recipes and conventions: `docs/rt-sources.md`.
 pub mod albedo_recipe;
+pub mod import;
 pub mod libradtran;
+pub mod libradtran_sky;
 pub mod modtran;
+pub mod parameters;
 pub mod sixs;
 pub mod sixs_driver;
+pub mod sky;
 pub mod spectral;
 pub mod terms;
 pub mod text;
@@ -32,6 +36,9 @@ pub struct SkyRadiance {
     pub azimuth_deg: Vec<f64>,
     /// Radiance, W m⁻² sr⁻¹ µm⁻¹, index `[(w * n_zenith + z) * n_azimuth + a]`.
     pub radiance_w_m2_sr_um: Vec<f64>,
+    /// Degree of polarisation (0..1), same layout, when the source has it.
+    #[serde(default)]
+    pub dop: Option<Vec<f64>>,
 }
 
 /// A source of atmosphere quantities, parameterised by dotted parameter names (`aerosol.aot550`, …): the one
@@ -49,6 +56,18 @@ pub trait AtmosphereSource: Send + Sync {
     /// Downwelling sky radiance at the ground, where the source has it.
     fn sky_radiance(&self, _params: &[(String, f64)]) -> Option<Result<SkyRadiance>> {
         None
+    }
+    /// The sky radiance at the directions `zenith_deg` × `azimuth_deg` (the render's dome grid): by default
+    /// [`AtmosphereSource::sky_radiance`] resampled ([`SkyRadiance::resample`]); a source that can compute
+    /// the directions themselves overrides it.
+    fn sky_radiance_on_grid(
+        &self,
+        params: &[(String, f64)],
+        zenith_deg: &[f64],
+        azimuth_deg: &[f64],
+    ) -> Option<Result<SkyRadiance>> {
+        self.sky_radiance(params)
+            .map(|s| s.and_then(|s| s.resample(zenith_deg, azimuth_deg)))
     }
     /// The configured (fixed) value of a dotted parameter; an error names parameters the source lacks.
     fn get_param(&self, name: &str) -> Result<f64> {
@@ -174,6 +193,24 @@ impl AtmosphereSource for EmbeddedSource {
     }
     fn get_param(&self, name: &str) -> Result<f64> {
         self.base.get_param(name)
+    }
+    /// The model's dome (section 5.1) on the default render grid ([`sky::dome_grid`] 9 × 24).
+    fn sky_radiance(&self, params: &[(String, f64)]) -> Option<Result<SkyRadiance>> {
+        let (z, a) = sky::dome_grid(9, 24);
+        self.sky_radiance_on_grid(params, &z, &a)
+    }
+    /// The model's dome computed at the given directions, with its Rayleigh degree of polarisation.
+    fn sky_radiance_on_grid(
+        &self,
+        params: &[(String, f64)],
+        zenith_deg: &[f64],
+        azimuth_deg: &[f64],
+    ) -> Option<Result<SkyRadiance>> {
+        Some(self.config_with(params).and_then(|cfg| {
+            self.model
+                .sky_dome(&cfg, zenith_deg, azimuth_deg)
+                .map(SkyRadiance::from)
+        }))
     }
     fn wavelength_nm(&self) -> Result<Vec<f64>> {
         Ok(self.grid_nm.clone())
