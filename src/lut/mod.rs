@@ -240,12 +240,20 @@ impl AtmosphereSource for LutSource {
             return None;
         }
         let cfg = self.base_config()?;
-        Some(cfg.and_then(crate::sources::EmbeddedSource::new).and_then(|e| {
-            e.sky_radiance_on_grid(params, zenith_deg, azimuth_deg)
-                .unwrap_or_else(|| Err(crate::error::ChimesError::invalid("sky", "no dome")))
-        }))
+        Some(
+            cfg.and_then(crate::sources::EmbeddedSource::new)
+                .and_then(|e| {
+                    e.sky_radiance_on_grid(params, zenith_deg, azimuth_deg)
+                        .unwrap_or_else(|| {
+                            Err(crate::error::ChimesError::invalid("sky", "no dome"))
+                        })
+                }),
+        )
     }
-    fn sky_radiance(&self, params: &[(String, f64)]) -> Option<Result<crate::sources::SkyRadiance>> {
+    fn sky_radiance(
+        &self,
+        params: &[(String, f64)],
+    ) -> Option<Result<crate::sources::SkyRadiance>> {
         let (z, a) = crate::sources::sky::dome_grid(9, 24);
         self.sky_radiance_on_grid(params, &z, &a)
     }

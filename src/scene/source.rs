@@ -42,7 +42,11 @@ fn resolve(base: &Path, p: &Path) -> PathBuf {
 }
 
 /// Read the source named by `a` (paths relative to `base`), evaluate it and build the sky on `sky`'s grid.
-pub fn scene_atmosphere(a: &AtmosphereSection, sky: &SkyConfig, base: &Path) -> Result<SceneAtmosphere> {
+pub fn scene_atmosphere(
+    a: &AtmosphereSection,
+    sky: &SkyConfig,
+    base: &Path,
+) -> Result<SceneAtmosphere> {
     let given: Vec<&str> = [
         ("table", a.table.is_some()),
         ("config", a.config.is_some()),
@@ -83,6 +87,23 @@ pub fn scene_atmosphere(a: &AtmosphereSection, sky: &SkyConfig, base: &Path) -> 
             (Box::new(src), (Some(z), Some(az)))
         } else if let Some(l) = &a.lut {
             let src = LutSource::open(&resolve(base, l))?;
+            if let Some(axis) = src
+                .lut
+                .axes
+                .iter()
+                .find(|x| !params.iter().any(|(k, _)| k == &x.name))
+            {
+                return Err(ChimesError::invalid(
+                    "atmosphere.at",
+                    format!(
+                        "the LUT {} varies {} ({} … {}): give its value in `at` or `parameters`",
+                        l.display(),
+                        axis.name,
+                        axis.values.first().unwrap_or(&f64::NAN),
+                        axis.values.last().unwrap_or(&f64::NAN)
+                    ),
+                ));
+            }
             let az = match src.base_config() {
                 Some(cfg) => Some(cfg?.solar_angles_deg()?.1),
                 None => None,
@@ -92,7 +113,10 @@ pub fn scene_atmosphere(a: &AtmosphereSection, sky: &SkyConfig, base: &Path) -> 
             (Box::new(import::import(spec, base)?), (None, None))
         } else if let Some(t) = &a.table {
             let z = a.sun_zenith_deg.ok_or_else(|| {
-                ChimesError::invalid("atmosphere.sun_zenith_deg", "a table needs sun_zenith_deg and sun_azimuth_deg")
+                ChimesError::invalid(
+                    "atmosphere.sun_zenith_deg",
+                    "a table needs sun_zenith_deg and sun_azimuth_deg",
+                )
             })?;
             let path = resolve(base, t);
             let spectrum = read_atmosphere_table(&path, z.to_radians().cos(), 1.0)?;
@@ -119,7 +143,8 @@ pub fn scene_atmosphere(a: &AtmosphereSection, sky: &SkyConfig, base: &Path) -> 
                     "not a parameter of {} ({})",
                     source.name(),
                     if names.is_empty() {
-                        "a fixed spectrum has none; build a LUT over the parameters to vary them".to_string()
+                        "a fixed spectrum has none; build a LUT over the parameters to vary them"
+                            .to_string()
                     } else {
                         format!("parameters: {}", names.join(", "))
                     }
@@ -130,7 +155,9 @@ pub fn scene_atmosphere(a: &AtmosphereSection, sky: &SkyConfig, base: &Path) -> 
     let spectrum = source.spectrum(&params)?;
     // Sun: the source's own zenith (μs of its spectrum) and azimuth where it has them; a value given in
     // the scene must agree with the source's zenith.
-    let z_source = own_sun.0.unwrap_or_else(|| spectrum.mu_sun.clamp(-1.0, 1.0).acos().to_degrees());
+    let z_source = own_sun
+        .0
+        .unwrap_or_else(|| spectrum.mu_sun.clamp(-1.0, 1.0).acos().to_degrees());
     if let Some(z) = a.sun_zenith_deg
         && (z - z_source).abs() > 0.5
     {
@@ -149,7 +176,10 @@ pub fn scene_atmosphere(a: &AtmosphereSection, sky: &SkyConfig, base: &Path) -> 
         (None, None) => {
             return Err(ChimesError::invalid(
                 "atmosphere.sun_azimuth_deg",
-                format!("needed: the source {} does not state the solar azimuth", source.name()),
+                format!(
+                    "needed: the source {} does not state the solar azimuth",
+                    source.name()
+                ),
             ));
         }
     };

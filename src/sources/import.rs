@@ -53,7 +53,13 @@ pub fn import(spec: &ImportSpec, base: &Path) -> Result<ImportedSource> {
     let files: Vec<PathBuf> = spec
         .files
         .iter()
-        .map(|f| if f.is_absolute() { f.clone() } else { base.join(f) })
+        .map(|f| {
+            if f.is_absolute() {
+                f.clone()
+            } else {
+                base.join(f)
+            }
+        })
         .collect();
     match spec.format {
         ImportFormat::Sixs => sixs::import(&files),

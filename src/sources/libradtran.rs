@@ -21,7 +21,8 @@ pub struct UvspecOptions {
     pub columns: Vec<String>,
     /// Solar zenith angle (`sza`), degrees.
     pub solar_zenith_deg: f64,
-    /// View zenith angle, degrees (umu = −cos for a downward-looking sensor).
+    /// View zenith angle, degrees (uvspec `umu` = +cos θv for a downward-looking sensor: libRadtran's umu > 0
+    /// is upwelling radiance, umu < 0 the sky looking up).
     pub view_zenith_deg: f64,
     /// Factor from the output's irradiance unit to W m⁻² µm⁻¹ (1 for mW m⁻² nm⁻¹, the unit of libRadtran's
     /// bundled solar spectra; 1000 for W m⁻² nm⁻¹).
@@ -316,7 +317,7 @@ aerosol_set_tau_at_wvl 550 {aot550}
 altitude {ground_km}
 sza {sza_deg}
 phi0 {saa_deg}
-umu {minus_cos_vza}       # negative: looking down at the ground
+umu {cos_vza}             # positive: looking down at the ground (umu < 0 looks up)
 phi {vaa_deg}
 albedo {albedo}           # 0 in the first run, 1 in the second
 zout sur {sensor_km_above_ground} toa

@@ -90,7 +90,9 @@ pub fn parse_sky(path: &Path, text: &str, opts: &SkyRunOptions) -> Result<SkyRun
         if !(lambda > 1.0) {
             return Err(loc.err(
                 "lambda",
-                format!("{lambda} is not a wavelength in nm (an irradiance line was expected here)"),
+                format!(
+                    "{lambda} is not a wavelength in nm (an irradiance line was expected here)"
+                ),
             ));
         }
         let edir = parse_num(toks[1], &loc, "edir")? * opts.unit_factor;
@@ -114,7 +116,9 @@ pub fn parse_sky(path: &Path, text: &str, opts: &SkyRunOptions) -> Result<SkyRun
             }
             match &phi {
                 Some(q) if q != &p => {
-                    return Err(ploc.err("phi", "the phi angles differ from the first wavelength's"));
+                    return Err(
+                        ploc.err("phi", "the phi angles differ from the first wavelength's")
+                    );
                 }
                 _ => phi = Some(p),
             }
@@ -211,7 +215,10 @@ fn assemble(
         if b.rows.iter().map(|r| r.0).collect::<Vec<_>>() != umus {
             return Err(whole.err(
                 "umu",
-                format!("the umu rows at {} nm differ from the first wavelength's", b.lambda),
+                format!(
+                    "the umu rows at {} nm differ from the first wavelength's",
+                    b.lambda
+                ),
             ));
         }
     }
@@ -228,7 +235,10 @@ fn assemble(
     if half {
         for (j, r) in rel.iter().enumerate() {
             let m = (360.0 - r).rem_euclid(360.0);
-            if !cols.iter().any(|c| (c.0 - m).abs() < 1e-9 || (c.0 - m).abs() > 360.0 - 1e-9) {
+            if !cols
+                .iter()
+                .any(|c| (c.0 - m).abs() < 1e-9 || (c.0 - m).abs() > 360.0 - 1e-9)
+            {
                 cols.push((m, j));
             }
         }
@@ -312,7 +322,12 @@ pub fn write_sky(sky: &SkyRadiance, e_dir: &[f64], e_dif: &[f64], opts: &SkyRunO
         .azimuth_deg
         .iter()
         .enumerate()
-        .map(|(j, a)| ((opts.phi0_deg + a - opts.sun_azimuth_deg).rem_euclid(360.0), j))
+        .map(|(j, a)| {
+            (
+                (opts.phi0_deg + a - opts.sun_azimuth_deg).rem_euclid(360.0),
+                j,
+            )
+        })
         .collect();
     phis.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut o = String::new();

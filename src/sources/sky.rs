@@ -97,18 +97,21 @@ impl SkyRadiance {
     }
 
     /// ∫ L cos θ dΩ over the upper hemisphere per wavelength, W m⁻² µm⁻¹: the diffuse downward irradiance of
-    /// the sky, with the radiance constant over each cell (edges as in the module documentation, azimuth
-    /// cells of equal width 360°/n).
+    /// the sky, with the radiance constant over each cell (zenith edges as in the module documentation;
+    /// each azimuth reaching halfway to its periodic neighbours, 360°/n on a uniform grid).
     pub fn diffuse_irradiance_w_m2_um(&self) -> Vec<f64> {
         let (nz, na) = (self.zenith_deg.len(), self.azimuth_deg.len());
-        let weights = cell_cos_weights(&self.zenith_deg, na);
+        let ring = cell_cos_weights(&self.zenith_deg, 1);
+        let width = azimuth_widths(&self.azimuth_deg);
         (0..self.wavelength_nm.len())
             .map(|w| {
                 (0..nz)
                     .map(|iz| {
-                        weights[iz]
+                        ring[iz]
                             * (0..na)
-                                .map(|ia| self.radiance_w_m2_sr_um[self.index(w, iz, ia)])
+                                .map(|ia| {
+                                    width[ia] * self.radiance_w_m2_sr_um[self.index(w, iz, ia)]
+                                })
                                 .sum::<f64>()
                     })
                     .sum()
@@ -133,7 +136,10 @@ impl SkyRadiance {
             .collect();
         let nw = self.wavelength_nm.len();
         let mut rad = Vec::with_capacity(nw * zs.len() * az.len());
-        let mut dop = self.dop.as_ref().map(|_| Vec::with_capacity(rad.capacity()));
+        let mut dop = self
+            .dop
+            .as_ref()
+            .map(|_| Vec::with_capacity(rad.capacity()));
         for w in 0..nw {
             for &(z0, z1, tz) in &zs {
                 for &(a0, a1, ta) in &az {
@@ -189,6 +195,30 @@ pub fn cell_cos_weights(zenith_deg: &[f64], n_azimuth: usize) -> Vec<f64> {
         .map(|i| {
             let (a, b) = (edge(i).to_radians().cos(), edge(i + 1).to_radians().cos());
             0.5 * (a * a - b * b) * dphi
+        })
+        .collect()
+}
+
+/// Share of the full circle (fractions summing to 1) of each azimuth of an increasing grid spanning less
+/// than 360°: from halfway to the previous azimuth to halfway to the next, periodically.
+pub fn azimuth_widths(azimuth_deg: &[f64]) -> Vec<f64> {
+    let n = azimuth_deg.len();
+    if n == 1 {
+        return vec![1.0];
+    }
+    (0..n)
+        .map(|i| {
+            let next = if i + 1 < n {
+                azimuth_deg[i + 1] - azimuth_deg[i]
+            } else {
+                azimuth_deg[0] + 360.0 - azimuth_deg[i]
+            };
+            let prev = if i > 0 {
+                azimuth_deg[i] - azimuth_deg[i - 1]
+            } else {
+                azimuth_deg[0] + 360.0 - azimuth_deg[n - 1]
+            };
+            0.5 * (next + prev) / 360.0
         })
         .collect()
 }
@@ -249,6 +279,21 @@ mod tests {
         let d = dome(z, a, |_, _| 2.0);
         let e = d.diffuse_irradiance_w_m2_um()[0];
         assert!((e - 2.0 * PI).abs() < 1e-12, "{e}");
+        let d = dome(vec![3.0, 40.0, 70.0], vec![10.0, 20.0, 200.0], |_, _| 2.0);
+        let e = d.diffuse_irradiance_w_m2_um()[0];
+        assert!((e - 2.0 * PI).abs() < 1e-12, "non-uniform grid: {e}");
+    }
+
+    #[test]
+    fn linear_in_cos_zenith_sky_integrates_exactly_on_fine_cells() {
+        // L = a + b cos θ: ∫ L cos θ dΩ = π a + 2π b / 3; midpoint cells converge as O(h²).
+        let zen: Vec<f64> = (0..90).map(|i| 0.5 + i as f64).collect();
+        let d = dome(zen, vec![0.0, 90.0, 180.0, 270.0], |z, _| {
+            1.0 + 3.0 * z.to_radians().cos()
+        });
+        let e = d.diffuse_irradiance_w_m2_um()[0];
+        let want = PI + 2.0 * PI;
+        assert!((e / want - 1.0).abs() < 1e-4, "{e} vs {want}");
     }
 
     #[test]
