@@ -4,6 +4,7 @@
 mod sources_common;
 use chimes::sources::albedo_recipe::{radiance_eq11, solve_three_albedos};
 use chimes::sources::libradtran::{self, UvspecOptions};
+use chimes::sources::libradtran_sky::{self, SkyRunOptions};
 use chimes::sources::modtran::{acd, chn, csv, json, tape7};
 use chimes::sources::spectral::SpectralAxis;
 use chimes::sources::{Provenance, sixs};
@@ -24,7 +25,29 @@ fn samples() -> Vec<(&'static str, String)> {
         ("csv", r("modtran6_case.csv")),
         ("json", r("modtran6_output.json")),
         ("uvspec", r("uvspec_albedo0.out")),
+        ("uvspec_sky", sky_sample()),
     ]
+}
+
+/// A small sky run (3 wavelengths, 4 umu, phi 0…180) as uvspec writes it.
+fn sky_sample() -> String {
+    let (zen, az) = (vec![10.0, 40.0, 70.0, 85.0], vec![0.0, 60.0, 120.0, 180.0]);
+    let mut r = Vec::new();
+    for w in 0..3 {
+        for (iz, _) in zen.iter().enumerate() {
+            for (ia, _) in az.iter().enumerate() {
+                r.push(10.0 + w as f64 + iz as f64 + 0.5 * ia as f64);
+            }
+        }
+    }
+    let sky = chimes::sources::SkyRadiance {
+        wavelength_nm: vec![500.0, 600.0, 700.0],
+        zenith_deg: zen,
+        azimuth_deg: az,
+        radiance_w_m2_sr_um: r,
+        dop: None,
+    };
+    libradtran_sky::write_sky(&sky, &[900.0; 3], &[90.0; 3], &SkyRunOptions::default())
 }
 
 /// Run the parser for `kind`; when it accepts, push the result through the completion too.
@@ -61,28 +84,44 @@ fn exercise(kind: &str, text: &str) {
                     .and_then(|t| t.into_spectrum(&mut Provenance::default()));
             }
         }
+        "uvspec_sky" => {
+            if let Ok(run) = libradtran_sky::parse_sky(p, text, &SkyRunOptions::default()) {
+                let _ = libradtran_sky::energy_mismatch(&run);
+                let (z, a) = chimes::sources::sky::dome_grid(9, 24);
+                let _ = run.sky.resample(&z, &a);
+            }
+        }
         _ => unreachable!(),
     }
 }
 
-const KINDS: [&str; 7] = ["sixs", "tape7", "acd", "chn", "csv", "json", "uvspec"];
+const KINDS: [&str; 8] = [
+    "sixs",
+    "tape7",
+    "acd",
+    "chn",
+    "csv",
+    "json",
+    "uvspec",
+    "uvspec_sky",
+];
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
     #[test]
-    fn arbitrary_text_never_panics(text in "\\PC{0,400}", k in 0usize..7) {
+    fn arbitrary_text_never_panics(text in "\\PC{0,400}", k in 0usize..8) {
         exercise(KINDS[k], &text);
     }
 
     #[test]
-    fn numeric_soup_never_panics(text in "([-+0-9.eE* \\n]{0,12}|FREQ |WAVLEN |TOTAL_RAD |-9999\\. |SOL TR |---- ){0,60}", k in 0usize..7) {
+    fn numeric_soup_never_panics(text in "([-+0-9.eE* \\n]{0,12}|FREQ |WAVLEN |TOTAL_RAD |-9999\\. |SOL TR |---- ){0,60}", k in 0usize..8) {
         exercise(KINDS[k], &text);
     }
 
     #[test]
     fn mutated_samples_never_panic(
-        which in 0usize..8,
+        which in 0usize..9,
         edits in proptest::collection::vec((any::<u16>(), prop::sample::select(vec!["*", "******", "-", "9", " ", "\n", "e", "x", ".", "", "NaN", "1e308", "0"])), 1..8),
         cut in proptest::option::of(any::<u16>()),
     ) {

@@ -114,6 +114,9 @@ pub fn parse_sky(path: &Path, text: &str, opts: &SkyRunOptions) -> Result<SkyRun
             {
                 return Err(ploc.err("phi", "phi must increase strictly within [0, 360]"));
             }
+            if phi.is_none() && !blocks.is_empty() {
+                return Err(ploc.err("phi", "a phi line appears after wavelengths without one"));
+            }
             match &phi {
                 Some(q) if q != &p => {
                     return Err(
