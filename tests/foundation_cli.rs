@@ -307,3 +307,20 @@ fn envi_pixel_and_convert_work_and_check_indices() {
     assert_eq!(d.pixel_spectrum(0, 1).unwrap(), vec![5.0, 6.0, 7.0]);
     assert_eq!(d.header.interleave, chimes::io::envi::Interleave::Bip);
 }
+
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_the_binary_quietly() {
+    // `true` exits at once, so every write of `chimes bands` meets a closed pipe.
+    let o = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "'{}' bands hyspex | true",
+            env!("CARGO_BIN_EXE_chimes")
+        ))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
