@@ -383,3 +383,63 @@ fn bad_atmosphere_sections_name_the_field() {
     let e = err("sky.toml", "config = \"atm.toml\"\nsky_file = \"sky.out\"");
     assert!(e.contains("sky.out") && e.contains("umu < 0"), "{e}");
 }
+
+#[test]
+fn modtran_json_sky_cases_of_the_embedded_model_give_its_dome() {
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    let c = write_common(dir);
+    let (sza, saa) = c.solar_angles_deg().unwrap();
+    let src = EmbeddedSource::new(c.clone()).unwrap();
+    // One MODTRAN case per line of sight looking up: 18 zeniths × |PARM1| 0…180 every 15°.
+    let zen: Vec<f64> = (0..18).map(|i| 2.5 + 5.0 * i as f64).collect();
+    let az: Vec<f64> = (0..=12).map(|k| saa + 15.0 * k as f64).collect();
+    let sky = src.sky_radiance_on_grid(&at(), &zen, &az).unwrap().unwrap();
+    std::fs::write(
+        dir.join("sky.json"),
+        chimes::sources::modtran::sky::write_sky(&sky, sza, saa),
+    )
+    .unwrap();
+    let read = chimes::sources::modtran::sky::read_sky(&dir.join("sky.json"), saa, None).unwrap();
+    assert_eq!((read.zenith_deg.len(), read.azimuth_deg.len()), (18, 24));
+    // µW cm-2 sr-1 nm-1 in the file: the values come back in W m-2 sr-1 um-1.
+    let k = read
+        .azimuth_deg
+        .iter()
+        .position(|a| (a - saa.rem_euclid(360.0)).abs() < 1e-6)
+        .unwrap();
+    assert!(
+        rel(
+            read.radiance_w_m2_sr_um[read.index(3, 4, k)],
+            sky.radiance_w_m2_sr_um[sky.index(3, 4, 0)]
+        ) < 1e-9
+    );
+    let s_cfg = scene(
+        dir,
+        "cfg.toml",
+        &format!("config = \"atm.toml\"\nat = {{ \"aerosol.aot550\" = {AOT_AT} }}"),
+        "atmosphere",
+    );
+    let s_mod = scene(
+        dir,
+        "mod.toml",
+        &format!(
+            "config = \"atm.toml\"\nat = {{ \"aerosol.aot550\" = {AOT_AT} }}\nsky_file = \"sky.json\"\nsky_format = \"modtran_json\""
+        ),
+        "atmosphere",
+    );
+    let (p_cfg, p_mod) = (prepare(&s_cfg).unwrap(), prepare(&s_mod).unwrap());
+    let dsky = sky_diff(&p_cfg, &p_mod, 15.0);
+    eprintln!(
+        "MODTRAN-format dome vs model dome outside 15° of the sun: {dsky:.4}; {:?}",
+        p_mod.atmosphere_notes
+    );
+    assert!(dsky < 0.05, "{dsky}");
+    // A missing line of sight is named.
+    let text = std::fs::read_to_string(dir.join("sky.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["MODTRAN"].as_array_mut().unwrap().remove(5);
+    std::fs::write(dir.join("sky.json"), v.to_string()).unwrap();
+    let e = prepare(&s_mod).err().unwrap().to_string();
+    assert!(e.contains("sky.json") && e.contains("missing"), "{e}");
+}

@@ -26,7 +26,15 @@ fn samples() -> Vec<(&'static str, String)> {
         ("json", r("modtran6_output.json")),
         ("uvspec", r("uvspec_albedo0.out")),
         ("uvspec_sky", sky_sample()),
+        ("modtran_sky", modtran_sky_sample()),
     ]
+}
+
+/// The same sky as MODTRAN 6 JSON looking-up cases.
+fn modtran_sky_sample() -> String {
+    let run = libradtran_sky::parse_sky(Path::new("s"), &sky_sample(), &SkyRunOptions::default())
+        .unwrap();
+    chimes::sources::modtran::sky::write_sky(&run.sky, 30.0, 180.0)
 }
 
 /// A small sky run (3 wavelengths, 4 umu, phi 0…180) as uvspec writes it.
@@ -91,11 +99,17 @@ fn exercise(kind: &str, text: &str) {
                 let _ = run.sky.resample(&z, &a);
             }
         }
+        "modtran_sky" => {
+            if let Ok(sky) = chimes::sources::modtran::sky::parse_sky(p, text, 180.0, None) {
+                let (z, a) = chimes::sources::sky::dome_grid(9, 24);
+                let _ = sky.resample(&z, &a);
+            }
+        }
         _ => unreachable!(),
     }
 }
 
-const KINDS: [&str; 8] = [
+const KINDS: [&str; 9] = [
     "sixs",
     "tape7",
     "acd",
@@ -104,24 +118,25 @@ const KINDS: [&str; 8] = [
     "json",
     "uvspec",
     "uvspec_sky",
+    "modtran_sky",
 ];
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
     #[test]
-    fn arbitrary_text_never_panics(text in "\\PC{0,400}", k in 0usize..8) {
+    fn arbitrary_text_never_panics(text in "\\PC{0,400}", k in 0usize..9) {
         exercise(KINDS[k], &text);
     }
 
     #[test]
-    fn numeric_soup_never_panics(text in "([-+0-9.eE* \\n]{0,12}|FREQ |WAVLEN |TOTAL_RAD |-9999\\. |SOL TR |---- ){0,60}", k in 0usize..8) {
+    fn numeric_soup_never_panics(text in "([-+0-9.eE* \\n]{0,12}|FREQ |WAVLEN |TOTAL_RAD |-9999\\. |SOL TR |---- ){0,60}", k in 0usize..9) {
         exercise(KINDS[k], &text);
     }
 
     #[test]
     fn mutated_samples_never_panic(
-        which in 0usize..9,
+        which in 0usize..10,
         edits in proptest::collection::vec((any::<u16>(), prop::sample::select(vec!["*", "******", "-", "9", " ", "\n", "e", "x", ".", "", "NaN", "1e308", "0"])), 1..8),
         cut in proptest::option::of(any::<u16>()),
     ) {

@@ -161,8 +161,11 @@ pub struct AtmosphereSource {
     /// Parameter values (dotted name → value), overriding those of `parameters`.
     #[serde(default)]
     pub at: std::collections::BTreeMap<String, f64>,
-    /// libRadtran sky-radiance run (`sources::libradtran_sky`) giving the dome's angular shape.
+    /// Sky-radiance file giving the dome's angular shape: a libRadtran run (`sources::libradtran_sky`) or
+    /// MODTRAN 6 JSON looking-up cases (`sources::modtran::sky`), see `sky_format`.
     pub sky_file: Option<PathBuf>,
+    #[serde(default)]
+    pub sky_format: SkyFileFormat,
     /// `phi0` of that run, degrees.
     #[serde(default)]
     pub sky_phi0_deg: f64,
@@ -175,6 +178,17 @@ pub struct AtmosphereSource {
     pub aerosol_ssa: f64,
     #[serde(default = "default_g")]
     pub aerosol_g: f64,
+}
+
+/// Format of `[atmosphere] sky_file`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SkyFileFormat {
+    /// libRadtran uvspec standard output with umu < 0 and phi (`sky_phi0_deg` = the run's phi0).
+    #[default]
+    Libradtran,
+    /// MODTRAN 6 JSON output, one looking-up case per direction (OBSZEN < 90, IPARM 12, PARM1).
+    ModtranJson,
 }
 
 fn default_ssa() -> f64 {

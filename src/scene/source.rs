@@ -4,7 +4,7 @@
 //! from the source where it has one; the sky dome from the source or from a libRadtran sky run
 //! (`sky_file`), on the `[sky]` grid.
 use super::atmosphere::{ColumnCloud, read_atmosphere_table};
-use super::config::{AtmosphereSource as AtmosphereSection, SkyConfig, SkyModel};
+use super::config::{AtmosphereSource as AtmosphereSection, SkyConfig, SkyFileFormat, SkyModel};
 use crate::atmosphere::{AtmosphereConfig, AtmosphereSpectrum};
 use crate::error::{ChimesError, Result};
 use crate::lut::LutSource;
@@ -191,21 +191,53 @@ pub fn scene_atmosphere(
         let found = match &a.sky_file {
             Some(f) => {
                 let path = resolve(base, f);
-                let run = libradtran_sky::import_sky(
-                    &path,
-                    &SkyRunOptions {
-                        phi0_deg: a.sky_phi0_deg,
-                        sun_azimuth_deg,
-                        unit_factor: a.sky_unit_factor,
-                    },
-                    SKY_ENERGY_TOLERANCE,
-                )?;
+                let (sky, mismatch) = match a.sky_format {
+                    SkyFileFormat::Libradtran => {
+                        let run = libradtran_sky::import_sky(
+                            &path,
+                            &SkyRunOptions {
+                                phi0_deg: a.sky_phi0_deg,
+                                sun_azimuth_deg,
+                                unit_factor: a.sky_unit_factor,
+                            },
+                            SKY_ENERGY_TOLERANCE,
+                        )?;
+                        let m = libradtran_sky::energy_mismatch(&run);
+                        (run.sky, m)
+                    }
+                    SkyFileFormat::ModtranJson => {
+                        let mut sky =
+                            crate::sources::modtran::sky::read_sky(&path, sun_azimuth_deg, None)?;
+                        for v in sky.radiance_w_m2_sr_um.iter_mut() {
+                            *v *= a.sky_unit_factor;
+                        }
+                        let m = mismatch_with(&sky, &spectrum).ok_or_else(|| {
+                            ChimesError::format(
+                                &path,
+                                "WAVLEN",
+                                "no wavelength inside the atmosphere's grid",
+                            )
+                        })?;
+                        if m > SKY_ENERGY_TOLERANCE {
+                            return Err(ChimesError::format(
+                                &path,
+                                "TOTAL_RAD",
+                                format!(
+                                    "the sky's cosine integral differs from the atmosphere's diffuse irradiance by {:.1} % (more than {:.1} %): check the units and cover zeniths to the horizon and |PARM1| 0…180",
+                                    100.0 * m,
+                                    100.0 * SKY_ENERGY_TOLERANCE
+                                ),
+                            ));
+                        }
+                        (sky, m)
+                    }
+                };
                 notes.push(format!(
-                    "sky from {}: cosine integral vs edn within {:.2} %",
+                    "sky from {}: cosine integral vs diffuse irradiance within {:.2} %",
                     path.display(),
-                    100.0 * libradtran_sky::energy_mismatch(&run)
+                    100.0 * mismatch
                 ));
-                Some(run.sky.resample(&zen, &az))
+                Some(sky.resample(&zen, &az))
             }
             None => source.sky_radiance_on_grid(&params, &zen, &az),
         };
@@ -225,4 +257,29 @@ pub fn scene_atmosphere(
         parameters: params,
         notes,
     })
+}
+
+/// Largest relative difference between the sky's cosine integral and the atmosphere's diffuse ground
+/// irradiance (linearly interpolated to the sky's wavelengths inside the atmosphere's grid; None if none).
+pub fn mismatch_with(sky: &SkyRadiance, atm: &AtmosphereSpectrum) -> Option<f64> {
+    let (wl, e) = (&atm.wavelength_nm, &atm.e_dif_ground_w_m2_um);
+    let (lo, hi) = (*wl.first()?, *wl.last()?);
+    let dome = sky.diffuse_irradiance_w_m2_um();
+    let mut worst: Option<f64> = None;
+    for (l, d) in sky.wavelength_nm.iter().zip(&dome) {
+        if !(lo..=hi).contains(l) {
+            continue;
+        }
+        let k = wl.partition_point(|x| x <= l).clamp(1, wl.len().max(2) - 1);
+        let want = if wl.len() == 1 {
+            e[0]
+        } else {
+            let t = (l - wl[k - 1]) / (wl[k] - wl[k - 1]);
+            e[k - 1] + t * (e[k] - e[k - 1])
+        };
+        if want > 0.0 {
+            worst = Some(worst.unwrap_or(0.0).max((d / want - 1.0).abs()));
+        }
+    }
+    worst
 }

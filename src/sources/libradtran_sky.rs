@@ -225,53 +225,21 @@ fn assemble(
             ));
         }
     }
-    // Azimuth of each phi column relative to the sun; mirror a half-circle run.
+    // Azimuth of each phi column relative to the sun (a half-circle run is mirrored).
     let rel: Vec<f64> = phi
         .as_deref()
         .unwrap_or(&[0.0])
         .iter()
-        .map(|p| (p - opts.phi0_deg).rem_euclid(360.0))
+        .map(|p| p - opts.phi0_deg)
         .collect();
-    let half = phi.is_some() && rel.iter().all(|r| *r <= 180.0 + 1e-9) && rel.len() > 1;
-    // (relative azimuth, source column)
-    let mut cols: Vec<(f64, usize)> = rel.iter().enumerate().map(|(j, r)| (*r, j)).collect();
-    if half {
-        for (j, r) in rel.iter().enumerate() {
-            let m = (360.0 - r).rem_euclid(360.0);
-            if !cols
-                .iter()
-                .any(|c| (c.0 - m).abs() < 1e-9 || (c.0 - m).abs() > 360.0 - 1e-9)
-            {
-                cols.push((m, j));
-            }
-        }
-    }
-    let mut az: Vec<(f64, usize)> = cols
-        .iter()
-        .map(|(r, j)| ((opts.sun_azimuth_deg + r).rem_euclid(360.0), *j))
-        .collect();
-    az.sort_by(|a, b| a.0.total_cmp(&b.0));
-    if az.windows(2).any(|w| w[1].0 - w[0].0 < 1e-9) {
-        return Err(whole.err("phi", "repeated azimuth (phi values equal modulo 360°)"));
-    }
-    let (nz, na) = (down.len(), az.len());
-    let mut rad = Vec::with_capacity(blocks.len() * nz * na);
-    for b in &blocks {
-        for &(k, _) in &down {
-            for &(_, j) in &az {
-                rad.push(b.rows[k].1[j]);
-            }
-        }
-    }
-    let sky = SkyRadiance {
-        wavelength_nm: blocks.iter().map(|b| b.lambda).collect(),
-        zenith_deg: down.iter().map(|d| d.1).collect(),
-        azimuth_deg: az.iter().map(|a| a.0).collect(),
-        radiance_w_m2_sr_um: rad,
-        dop: None,
-    };
-    sky.validate()
-        .map_err(|e| whole.err("uu", format!("the sky read is not a valid dome: {e}")))?;
+    let sky = super::sky::sky_from_relative_azimuths(
+        blocks.iter().map(|b| b.lambda).collect(),
+        down.iter().map(|d| d.1).collect(),
+        &rel,
+        opts.sun_azimuth_deg,
+        |w, iz, j| blocks[w].rows[down[iz].0].1[j],
+    )
+    .map_err(|e| whole.err("uu", format!("the sky read is not a valid dome: {e}")))?;
     Ok(SkyRun {
         sky,
         e_dir_w_m2_um: blocks.iter().map(|b| b.edir).collect(),

@@ -167,6 +167,61 @@ impl SkyRadiance {
     }
 }
 
+/// A sky given at azimuths relative to the sun (`relative_deg`, 0 = towards the sun) on the absolute
+/// azimuth grid (clockwise from north, sorted): `value(w, iz, j)` is the radiance at wavelength `w`, zenith
+/// `iz`, relative azimuth `relative_deg[j]`. Relative azimuths all within [0, 180] (more than one) are
+/// mirrored to the full circle: a plane-parallel sky is symmetric about the solar principal plane.
+pub fn sky_from_relative_azimuths(
+    wavelength_nm: Vec<f64>,
+    zenith_deg: Vec<f64>,
+    relative_deg: &[f64],
+    sun_azimuth_deg: f64,
+    value: impl Fn(usize, usize, usize) -> f64,
+) -> Result<SkyRadiance> {
+    let rel: Vec<f64> = relative_deg.iter().map(|r| r.rem_euclid(360.0)).collect();
+    let mut cols: Vec<(f64, usize)> = rel.iter().enumerate().map(|(j, r)| (*r, j)).collect();
+    if rel.len() > 1 && rel.iter().all(|r| *r <= 180.0 + 1e-9) {
+        for (j, r) in rel.iter().enumerate() {
+            let m = (360.0 - r).rem_euclid(360.0);
+            if !cols
+                .iter()
+                .any(|c| (c.0 - m).abs() < 1e-9 || (c.0 - m).abs() > 360.0 - 1e-9)
+            {
+                cols.push((m, j));
+            }
+        }
+    }
+    let mut az: Vec<(f64, usize)> = cols
+        .iter()
+        .map(|(r, j)| ((sun_azimuth_deg + r).rem_euclid(360.0), *j))
+        .collect();
+    az.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if az.windows(2).any(|w| w[1].0 - w[0].0 < 1e-9) {
+        return Err(ChimesError::invalid(
+            "sky azimuth",
+            "repeated azimuth (values equal modulo 360°)",
+        ));
+    }
+    let (nw, nz) = (wavelength_nm.len(), zenith_deg.len());
+    let mut rad = Vec::with_capacity(nw * nz * az.len());
+    for w in 0..nw {
+        for iz in 0..nz {
+            for &(_, j) in &az {
+                rad.push(value(w, iz, j));
+            }
+        }
+    }
+    let sky = SkyRadiance {
+        wavelength_nm,
+        zenith_deg,
+        azimuth_deg: az.iter().map(|a| a.0).collect(),
+        radiance_w_m2_sr_um: rad,
+        dop: None,
+    };
+    sky.validate()?;
+    Ok(sky)
+}
+
 /// The renderer's dome grid: zenith cell centres uniform in zenith angle within [0, 90) and azimuth
 /// centres k·360°/n.
 pub fn dome_grid(zenith_cells: usize, azimuth_cells: usize) -> (Vec<f64>, Vec<f64>) {

@@ -113,6 +113,10 @@ pub struct RadianceRun {
     pub albedo: Option<f64>,
     pub solar_zenith_deg: Option<f64>,
     pub view_zenith_deg: Option<f64>,
+    /// The line of sight points up (JSON `OBSZEN` < 90°: an observer on the ground seeing the sky).
+    pub looking_up: bool,
+    /// JSON `PARM1` with `IPARM` = 12: azimuth between the line of sight and the sun, degrees.
+    pub relative_azimuth_deg: Option<f64>,
     pub wavelength_nm: Vec<f64>,
     /// TOTAL_RAD, W m⁻² sr⁻¹ µm⁻¹.
     pub total_radiance: Vec<f64>,

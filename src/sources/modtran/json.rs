@@ -133,11 +133,11 @@ pub fn parse(path: &Path, text: &str, unit: Option<ModtranUnit>) -> Result<JsonO
                 let geom = input.and_then(|i| i.get("GEOMETRY"));
                 if geom.and_then(|g| g.get("IPARM")).and_then(num) == Some(12.0) {
                     run.solar_zenith_deg = geom.and_then(|g| g.get("PARM2")).and_then(num);
+                    run.relative_azimuth_deg = geom.and_then(|g| g.get("PARM1")).and_then(num);
                 }
-                run.view_zenith_deg = geom
-                    .and_then(|g| g.get("OBSZEN"))
-                    .and_then(num)
-                    .map(|z| if z > 90.0 { 180.0 - z } else { z });
+                let obszen = geom.and_then(|g| g.get("OBSZEN")).and_then(num);
+                run.looking_up = obszen.is_some_and(|z| z < 90.0);
+                run.view_zenith_deg = obszen.map(|z| if z > 90.0 { 180.0 - z } else { z });
                 out.radiance.push(run);
             } else {
                 out.solar.push(nc.solar_run()?);

@@ -13,6 +13,7 @@ pub mod chn;
 pub mod columns;
 pub mod csv;
 pub mod json;
+pub mod sky;
 pub mod tape7;
 
 use super::albedo_recipe::{solve_three_albedos, solve_two_albedos};
