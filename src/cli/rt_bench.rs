@@ -148,6 +148,29 @@ fn solution_from_json(v: &serde_json::Value) -> Option<Solution> {
     })
 }
 
+/// Time per solve and (flux, radiance) errors of one configuration.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    nadir: (f64, (f64, f64)),
+    full: (f64, (f64, f64)),
+}
+
+/// Errors within this factor count as equal (the two codes agree to about the printed digits).
+const EQUAL_ERROR_SLACK: f64 = 1.01;
+
+/// The equal-error partner of our run `ours` (time, (flux err, radiance err)) among cdisort's runs:
+/// the fastest cdisort run whose errors are both no larger than ours (within [`EQUAL_ERROR_SLACK`]),
+/// i.e. the cheapest way cdisort reaches at least our accuracy; `None` if no run does.
+fn equal_error(
+    theirs: impl Iterator<Item = (f64, (f64, f64))>,
+    ours: (f64, (f64, f64)),
+) -> Option<(f64, (f64, f64))> {
+    let (_, (ef, er)) = ours;
+    theirs
+        .filter(|&(_, (cf, cr))| cf <= ef * EQUAL_ERROR_SLACK && cr <= er * EQUAL_ERROR_SLACK)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
 /// Runs cdisort on `problems`; `None` (with the reason printed) if it cannot be run.
 fn run_cdisort(python: &str, problems: &[ProblemJson]) -> Option<Vec<(f64, Solution)>> {
     let script = concat!(
@@ -211,7 +234,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         "'nadir' = fluxes + radiance at umu = ±1 (m = 0 only), 'full' = 8 umu x 5 phi x all levels;"
     );
     println!(
-        "times: minimum over repeated solves (chimes-rt: >= 20 and 0.2 s; cdisort: 30 repeats)\n"
+        "times: minimum over repeated solves (chimes-rt: >= 20 and 0.2 s; cdisort: 30 repeats);"
+    );
+    println!(
+        "ratio = cdisort / chimes-rt at the same streams; eq-err = the fastest cdisort run whose flux and"
+    );
+    println!(
+        "radiance errors are both <= ours (x{EQUAL_ERROR_SLACK}) over our time: cdisort's cheapest way to our accuracy\n"
     );
     for name in ["aerosol", "cloud"] {
         let base = case(name);
@@ -235,48 +264,70 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             }
         );
         println!(
-            "{:>5} | {:>10} {:>9} {:>9} {:>10} {:>7} | {:>10} {:>9} {:>10} {:>7}",
+            "{:>5} | {:>10} {:>9} {:>9} {:>10} {:>7} {:>7} | {:>10} {:>9} {:>10} {:>7} {:>7}",
             "nstr",
             "nadir us",
             "flux err",
             "rad err",
             "cdisort us",
             "ratio",
+            "eq-err",
             "full us",
             "rad err",
             "cdisort us",
-            "ratio"
+            "ratio",
+            "eq-err"
         );
-        for (i, &n) in STREAMS.iter().enumerate() {
+        let mut ours = Vec::new();
+        for &n in &STREAMS {
             let pn = nadir(with_streams(base.clone(), n)).to_problem()?;
             let pf = with_streams(base.clone(), n).to_problem()?;
             debug_assert_eq!(pn.mode, OutputMode::FluxesAndAzimuthAveraged);
             let (tn, sn) = time_ours(&pn, args.min_time_s)?;
             let (tf, sf) = time_ours(&pf, args.min_time_s)?;
-            let (efn, ern) = errors(&sn, &ref_nadir, incident);
-            let (_, erf) = errors(&sf, &ref_full, incident);
-            let (cdn, cdf) = match &cd {
-                Some(v) => (
-                    format!("{:.1}", v[2 * i].0 * 1e6),
-                    format!("{:.1}", v[2 * i + 1].0 * 1e6),
-                ),
-                None => ("-".into(), "-".into()),
+            ours.push(Run {
+                nadir: (tn, errors(&sn, &ref_nadir, incident)),
+                full: (tf, errors(&sf, &ref_full, incident)),
+            });
+        }
+        let theirs: Option<Vec<Run>> = cd.as_ref().map(|v| {
+            (0..STREAMS.len())
+                .map(|i| Run {
+                    nadir: (v[2 * i].0, errors(&v[2 * i].1, &ref_nadir, incident)),
+                    full: (v[2 * i + 1].0, errors(&v[2 * i + 1].1, &ref_full, incident)),
+                })
+                .collect()
+        });
+        let fmt_ratio = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{r:.1}x"));
+        for (i, &n) in STREAMS.iter().enumerate() {
+            let o = &ours[i];
+            let (tn, (efn, ern)) = o.nadir;
+            let (tf, (_, erf)) = o.full;
+            let cdn = theirs.as_ref().map(|t| t[i].nadir);
+            let cdf = theirs.as_ref().map(|t| t[i].full);
+            let us = |t: Option<(f64, (f64, f64))>| {
+                t.map_or("-".into(), |t| format!("{:.1}", t.0 * 1e6))
             };
-            let (rn, rf) = match &cd {
-                Some(v) => (
-                    format!("{:.1}x", v[2 * i].0 / tn),
-                    format!("{:.1}x", v[2 * i + 1].0 / tf),
-                ),
-                None => ("-".into(), "-".into()),
-            };
+            let eq_n = theirs
+                .as_ref()
+                .and_then(|t| equal_error(t.iter().map(|r| r.nadir), o.nadir))
+                .map(|(tc, _)| tc / tn);
+            let eq_f = theirs
+                .as_ref()
+                .and_then(|t| equal_error(t.iter().map(|r| r.full), o.full))
+                .map(|(tc, _)| tc / tf);
             println!(
-                "{n:>5} | {:>10.1} {efn:>9.1e} {ern:>9.1e} {cdn:>10} {rn:>7} | {:>10.1} {erf:>9.1e} {cdf:>10} {rf:>7}",
+                "{n:>5} | {:>10.1} {efn:>9.1e} {ern:>9.1e} {:>10} {:>7} {:>7} | {:>10.1} {erf:>9.1e} {:>10} {:>7} {:>7}",
                 tn * 1e6,
-                tf * 1e6
+                us(cdn),
+                fmt_ratio(cdn.map(|c| c.0 / tn)),
+                fmt_ratio(eq_n),
+                tf * 1e6,
+                us(cdf),
+                fmt_ratio(cdf.map(|c| c.0 / tf)),
+                fmt_ratio(eq_f),
             );
-            if let Some(v) = &cd {
-                let (cfe, cre) = errors(&v[2 * i].1, &ref_nadir, incident);
-                let (_, cfre) = errors(&v[2 * i + 1].1, &ref_full, incident);
+            if let (Some((_, (cfe, cre))), Some((_, (_, cfre)))) = (cdn, cdf) {
                 println!(
                     "      | cdisort errors: nadir flux {cfe:.1e} rad {cre:.1e}; full rad {cfre:.1e}"
                 );

@@ -68,6 +68,7 @@ impl BandMatrix {
     }
 
     /// LU factorisation in place.
+    #[inline(always)]
     pub fn factor(&mut self) -> Result<(), Singular> {
         if self.dense {
             return self.factor_dense();
@@ -131,6 +132,7 @@ impl BandMatrix {
     }
 
     /// Solves `A x = b` in place after [`factor`](Self::factor).
+    #[inline(always)]
     pub fn solve(&self, b: &mut [f64]) {
         if self.dense {
             return self.solve_dense(b);
@@ -170,6 +172,7 @@ impl BandMatrix {
 
 impl BandMatrix {
     /// Dense row-major LU with partial pivoting (rows swapped in place, multipliers below the diagonal).
+    #[inline(always)]
     fn factor_dense(&mut self) -> Result<(), Singular> {
         let n = self.n;
         let a = &mut self.abd[..n * n];
@@ -217,6 +220,7 @@ impl BandMatrix {
     /// Solves `A X = B` in place for `nrhs` right-hand sides stored row-major (`b[i * nrhs + c]`) after
     /// [`reset_dense`](Self::reset_dense) and [`factor`](Self::factor); the inner loops run along the
     /// right-hand sides.
+    #[inline(always)]
     pub fn solve_many(&self, b: &mut [f64], nrhs: usize) {
         debug_assert!(self.dense);
         let n = self.n;
@@ -256,6 +260,7 @@ impl BandMatrix {
         }
     }
 
+    #[inline(always)]
     fn solve_dense(&self, b: &mut [f64]) {
         let n = self.n;
         let a = &self.abd;

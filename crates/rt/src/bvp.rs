@@ -17,6 +17,7 @@
 //! against `≈ 36 nn³` per layer for the band LU with bandwidths `3nn - 1` (LINPACK `gbfa`, DISORT's
 //! choice) and `≈ 43 nn³` for the dense LU of two layers.
 use crate::banded::{BandMatrix, Singular};
+use crate::dense::avx2_dispatch;
 
 /// Work space of the block sweep, reused between modes and solves.
 #[derive(Debug, Clone, Default)]
@@ -62,9 +63,80 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// Systems with at most this many unknowns are solved as one dense LU (`(2nn L)³/3` operations, less
+/// than the bookkeeping of the sweep for a few streams).
+const DENSE_MAX: usize = 16;
+
 impl BlockSweep {
-    /// Solves the system into `x` (`x[2nn·l + col]`).
-    pub fn solve(&mut self, sys: &BoundarySystem, x: &mut Vec<f64>) -> Result<(), Singular> {
+    /// The whole system as one dense matrix (rows: top, interfaces, ground; unknowns `x[2nn·l + col]`).
+    #[inline(always)]
+    fn solve_dense(&mut self, sys: &BoundarySystem, x: &mut Vec<f64>) -> Result<(), Singular> {
+        let (nn, nl) = (sys.nn, sys.nl);
+        let n2 = 2 * nn;
+        let nb = n2 * n2;
+        let n = n2 * nl;
+        x.clear();
+        x.resize(n, 0.0);
+        let a = self.lu.reset_dense(n);
+        a.fill(0.0);
+        // top: the nn downward directions at the top of layer 0
+        for i in 0..nn {
+            a[i * n..i * n + n2].copy_from_slice(&sys.top[(nn + i) * n2..(nn + i + 1) * n2]);
+            x[i] = sys.b_top[i];
+        }
+        // interface l | l+1: bottom of l minus top of l+1, all 2nn directions
+        for l in 0..nl.saturating_sub(1) {
+            let (tb, ta) = (
+                &sys.bottom[l * nb..(l + 1) * nb],
+                &sys.top[(l + 1) * nb..(l + 2) * nb],
+            );
+            for d in 0..n2 {
+                let r = nn + l * n2 + d;
+                let row = &mut a[r * n..(r + 1) * n];
+                row[l * n2..(l + 1) * n2].copy_from_slice(&tb[d * n2..(d + 1) * n2]);
+                for (v, t) in row[(l + 1) * n2..(l + 2) * n2]
+                    .iter_mut()
+                    .zip(&ta[d * n2..(d + 1) * n2])
+                {
+                    *v = -t;
+                }
+                x[r] = sys.jump[l * n2 + d];
+            }
+        }
+        // ground: the nn upward directions at the bottom, minus the Lambertian reflection
+        let lb = nl - 1;
+        let tb = &sys.bottom[lb * nb..(lb + 1) * nb];
+        for i in 0..nn {
+            let r = n - nn + i;
+            let row = &mut a[r * n + lb * n2..(r + 1) * n];
+            for ((v, t), rho) in row
+                .iter_mut()
+                .zip(&tb[i * n2..(i + 1) * n2])
+                .zip(sys.refl_col)
+            {
+                *v = t - rho;
+            }
+            x[r] = sys.b_bottom[i];
+        }
+        self.lu.factor()?;
+        self.lu.solve(x);
+        Ok(())
+    }
+
+    avx2_dispatch! {
+        /// Solves the system into `x` (`x[2nn·l + col]`).
+        pub fn solve / solve_avx2 => solve_impl(
+            &mut self,
+            sys: &BoundarySystem,
+            x: &mut Vec<f64>,
+        ) -> Result<(), Singular>
+    }
+
+    #[inline(always)]
+    fn solve_impl(&mut self, sys: &BoundarySystem, x: &mut Vec<f64>) -> Result<(), Singular> {
+        if 2 * sys.nn * sys.nl <= DENSE_MAX {
+            return self.solve_dense(sys, x);
+        }
         let (nn, nl) = (sys.nn, sys.nl);
         let n2 = 2 * nn;
         let nb = n2 * n2;

@@ -20,6 +20,7 @@
 //! Conservative scattering (`k² ≈ 0` in mode 0) makes the pair `e^{±kτ}` degenerate; it is replaced
 //! by the exact pair `I = 1` and `I(±μ_i) = τ ± h_i` with `(1 - D_odd W) h = μ` (error `O(k² τ²)`).
 use crate::RtError;
+use crate::dense::{avx2_dispatch, axpy, dot};
 use crate::symeig::SymEigen;
 
 /// Below this `k²` the smallest mode-0 pair is treated as conservative (`O(k²τ²) ≤ 4e-10` for τ ≤ 200).
@@ -43,6 +44,10 @@ pub struct LayerMode {
     pub z: Vec<f64>,
     /// `ω'(2l+1)χ'_l` for `l < nstr` (DISORT's `GL`).
     pub gl: Vec<f64>,
+    /// `gl_l Λ_l(μ_i)` split by the parity of `l - m` (layout of [`ModeGeometry::lam_par`]).
+    pub ya: Vec<f64>,
+    /// Number of terms of each parity (even, odd of `l - m`) up to the last non-zero `gl_l`.
+    pub nterms: [usize; 2],
     /// Cholesky factor `L` of `A` (row-major lower triangle) and the symmetric `B`.
     la: Vec<f64>,
     lt: Vec<f64>,
@@ -52,8 +57,6 @@ pub struct LayerMode {
     cmat: Vec<f64>,
     /// Eigen-decomposition of `Lᵀ B L` (eigenvalues `k²` in the order of the eigenvectors).
     eig: SymEigen,
-    /// `V = sqrt(μ_i c_i)`.
-    v: Vec<f64>,
     w1: Vec<f64>,
     w2: Vec<f64>,
 }
@@ -65,22 +68,37 @@ pub struct ModeGeometry<'a> {
     pub nstr: usize,
     pub mu: &'a [f64],
     pub c: &'a [f64],
+    /// `s_i = (c_i / μ_i)^½` and `v_i = (c_i μ_i)^½`.
+    pub s: &'a [f64],
+    pub v: &'a [f64],
     /// `Λ_l^m(μ_i)` at `lam[i * nstr + l]`.
     pub lam: &'a [f64],
     /// `Λ_l^m(-μ0)` for `l < nstr`.
     pub lam0: &'a [f64],
+    /// Terms per parity, `nh = ⌈(nstr - m)/2⌉`.
+    pub nh: usize,
+    /// `Λ_{m+2r+p}^m(μ_i)` at `lam_par[(2i + p) nh + r]` (`p = 0` even, `1` odd `l - m`; zero padded).
+    pub lam_par: &'a [f64],
+    /// `Λ_{m+2r+p}^m(-μ0)` at `lam0_par[p nh + r]`.
+    pub lam0_par: &'a [f64],
+}
+
+/// Writes `lam[m + 2r + p]` (`p = 0, 1`, zero beyond `lam`) to `out[p nh + r]`, the parity-split layout
+/// of [`ModeGeometry::lam_par`] for one direction.
+pub fn split_parity(lam: &[f64], m: usize, nh: usize, out: &mut [f64]) {
+    for p in 0..2 {
+        for r in 0..nh {
+            out[p * nh + r] = lam.get(m + 2 * r + p).copied().unwrap_or(0.0);
+        }
+    }
 }
 
 fn numerical(message: String) -> RtError {
     RtError::Numerical { message }
 }
 
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 /// `x = L⁻ᵀ x` in place, with `lt = Lᵀ` row-major (upper triangular).
+#[inline(always)]
 fn solve_lt(lt: &[f64], n: usize, x: &mut [f64]) {
     for i in (0..n).rev() {
         let row = &lt[i * n..(i + 1) * n];
@@ -90,6 +108,7 @@ fn solve_lt(lt: &[f64], n: usize, x: &mut [f64]) {
 }
 
 /// `y = Lᵀ x` with `lt = Lᵀ` row-major.
+#[inline(always)]
 fn mul_lt(lt: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
     for i in 0..n {
         y[i] = dot(&lt[i * n + i..(i + 1) * n], &x[i..n]);
@@ -97,6 +116,7 @@ fn mul_lt(lt: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
 }
 
 /// `y = L x` with `la = L` row-major (lower triangular).
+#[inline(always)]
 fn mul_l(la: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
     for i in 0..n {
         y[i] = dot(&la[i * n..i * n + i + 1], &x[..=i]);
@@ -104,19 +124,50 @@ fn mul_l(la: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
 }
 
 impl LayerMode {
-    /// Computes the homogeneous solutions for scaled albedo `ssa_s` and moments `chi_s`, and returns
-    /// the smallest `|1 - k μ0|` (beam resonance indicator).
-    pub fn homogeneous(
+    avx2_dispatch! {
+        /// Computes the homogeneous solutions for scaled albedo `ssa_s` and moments `chi_s`, and returns
+        /// the smallest `|1 - k μ0|` (beam resonance indicator).
+        pub fn homogeneous / homogeneous_avx2 => homogeneous_impl(
+            &mut self,
+            geo: &ModeGeometry,
+            ssa_s: f64,
+            chi_s: &[f64],
+            umu0: f64,
+        ) -> Result<f64, RtError>
+    }
+
+    #[inline(always)]
+    fn homogeneous_impl(
         &mut self,
         geo: &ModeGeometry,
         ssa_s: f64,
         chi_s: &[f64],
         umu0: f64,
     ) -> Result<f64, RtError> {
-        let (nn, nstr, m) = (geo.nn, geo.nstr, geo.m);
+        let (nn, nstr, m, nh) = (geo.nn, geo.nstr, geo.m, geo.nh);
         self.gl.clear();
         self.gl
             .extend((0..nstr).map(|l| ssa_s * (2 * l + 1) as f64 * chi_s[l]));
+        // terms of each parity of l - m up to its last non-zero gl_l (Rayleigh in mode 0: l = 0, 2)
+        let nt = |p: usize| {
+            (0..nh)
+                .rev()
+                .find(|&r| m + 2 * r + p < nstr && self.gl[m + 2 * r + p] != 0.0)
+                .map_or(0, |r| r + 1)
+        };
+        self.nterms = [nt(0), nt(1)];
+        let [ne, no] = self.nterms;
+        self.ya.clear();
+        self.ya.resize(2 * nn * nh, 0.0);
+        for i in 0..nn {
+            for (p, cnt) in [(0, ne), (1, no)] {
+                let row = &mut self.ya[(2 * i + p) * nh..(2 * i + p) * nh + cnt];
+                let lam = &geo.lam_par[(2 * i + p) * nh..];
+                for (r, y) in row.iter_mut().enumerate() {
+                    *y = self.gl[m + 2 * r + p] * lam[r];
+                }
+            }
+        }
         // the symmetric A (odd parity of l + m) and B (even parity)
         let la = &mut self.la;
         let bm = &mut self.bm;
@@ -124,53 +175,50 @@ impl LayerMode {
         la.resize(nn * nn, 0.0);
         bm.clear();
         bm.resize(nn * nn, 0.0);
-        let gl = &self.gl[m..];
         for i in 0..nn {
-            let li = &geo.lam[i * nstr + m..(i + 1) * nstr];
+            let (ye, yo) = (
+                &self.ya[2 * i * nh..2 * i * nh + ne],
+                &self.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no],
+            );
             for j in 0..=i {
-                let lj = &geo.lam[j * nstr + m..(j + 1) * nstr];
-                // l - m even at even offsets, odd at odd offsets
-                let (mut even, mut odd) = (0.0, 0.0);
-                let mut it = gl
-                    .chunks_exact(2)
-                    .zip(li.chunks_exact(2).zip(lj.chunks_exact(2)));
-                for (g2, (a2, b2)) in &mut it {
-                    even += g2[0] * a2[0] * b2[0];
-                    odd += g2[1] * a2[1] * b2[1];
-                }
-                if gl.len() % 2 == 1 {
-                    let r = gl.len() - 1;
-                    even += gl[r] * li[r] * lj[r];
-                }
-                let ss = (geo.c[i] * geo.c[j] / (geo.mu[i] * geo.mu[j])).sqrt();
+                let (le, lo) = (
+                    &geo.lam_par[2 * j * nh..2 * j * nh + ne],
+                    &geo.lam_par[(2 * j + 1) * nh..(2 * j + 1) * nh + no],
+                );
+                let ss = geo.s[i] * geo.s[j];
                 let d = if i == j { 1.0 / geo.mu[i] } else { 0.0 };
-                la[i * nn + j] = d - ss * odd;
-                bm[i * nn + j] = d - ss * even;
+                la[i * nn + j] = d - ss * dot(yo, lo);
+                bm[i * nn + j] = d - ss * dot(ye, le);
                 bm[j * nn + i] = bm[i * nn + j];
             }
         }
-        // Cholesky A = L Lᵀ in place (lower triangle of `la`, row-major)
-        for j in 0..nn {
-            let mut d = la[j * nn + j];
-            for k in 0..j {
-                d -= la[j * nn + k] * la[j * nn + k];
+        // A is diagonal when no odd-parity moment scatters (Rayleigh or isotropic in mode 0): then
+        // L = A^½ and C = L B L need no factorisation, and with no scattering at all C is diagonal.
+        let diag_a = no == 0;
+        if diag_a {
+            for i in 0..nn {
+                la[i * nn + i] = la[i * nn + i].sqrt();
             }
-            if !(d > 0.0) {
-                return Err(numerical(format!(
-                    "mode {m}: odd-parity matrix not positive definite (phase moments |chi_k| >= 1?)"
-                )));
-            }
-            let d = d.sqrt();
-            la[j * nn + j] = d;
-            for i in j + 1..nn {
-                let mut v = la[i * nn + j];
-                for k in 0..j {
-                    v -= la[i * nn + k] * la[j * nn + k];
+        } else {
+            // Cholesky A = L Lᵀ in place (lower triangle of `la`, row-major)
+            for j in 0..nn {
+                let (head, tail) = la.split_at_mut((j + 1) * nn);
+                let rj = &mut head[j * nn..];
+                let d = rj[j] - dot(&rj[..j], &rj[..j]);
+                if !(d > 0.0) {
+                    return Err(numerical(format!(
+                        "mode {m}: odd-parity matrix not positive definite (phase moments |chi_k| >= 1?)"
+                    )));
                 }
-                la[i * nn + j] = v / d;
-            }
-            for i in 0..j {
-                la[i * nn + j] = 0.0;
+                let d = d.sqrt();
+                rj[j] = d;
+                for v in rj[j + 1..].iter_mut() {
+                    *v = 0.0;
+                }
+                let rj = &*rj;
+                for ri in tail.chunks_exact_mut(nn) {
+                    ri[j] = (ri[j] - dot(&ri[..j], &rj[..j])) / d;
+                }
             }
         }
         let lt = &mut self.lt;
@@ -181,29 +229,41 @@ impl LayerMode {
                 lt[j * nn + i] = la[i * nn + j];
             }
         }
-        // C = Lᵀ B L (symmetric): with `t = (B L)ᵀ = Lᵀ B`, `C_ij = Σ_k Lᵀ_ik t_jk`
-        let t = &mut self.t;
-        t.clear();
-        t.resize(nn * nn, 0.0);
-        for i in 0..nn {
-            let bi = &bm[i * nn..(i + 1) * nn];
-            for j in 0..nn {
-                t[j * nn + i] = dot(&bi[j..], &lt[j * nn + j..(j + 1) * nn]);
-            }
-        }
         let cmat = &mut self.cmat;
         cmat.clear();
         cmat.resize(nn * nn, 0.0);
-        for i in 0..nn {
-            for j in 0..=i {
-                let v = dot(&lt[i * nn + i..(i + 1) * nn], &t[j * nn + i..(j + 1) * nn]);
-                cmat[i * nn + j] = v;
-                cmat[j * nn + i] = v;
+        if diag_a {
+            for i in 0..nn {
+                for j in 0..nn {
+                    cmat[i * nn + j] = la[i * nn + i] * bm[i * nn + j] * la[j * nn + j];
+                }
+            }
+        } else {
+            // C = Lᵀ B L (symmetric): with `t = (B L)ᵀ = Lᵀ B`, `C_ij = Σ_k Lᵀ_ik t_jk`
+            let t = &mut self.t;
+            t.clear();
+            t.resize(nn * nn, 0.0);
+            for i in 0..nn {
+                let bi = &bm[i * nn..(i + 1) * nn];
+                for j in 0..nn {
+                    t[j * nn + i] = dot(&bi[j..], &lt[j * nn + j..(j + 1) * nn]);
+                }
+            }
+            for i in 0..nn {
+                for j in 0..=i {
+                    let v = dot(&lt[i * nn + i..(i + 1) * nn], &t[j * nn + i..(j + 1) * nn]);
+                    cmat[i * nn + j] = v;
+                    cmat[j * nn + i] = v;
+                }
             }
         }
-        self.eig
-            .decompose(cmat, nn)
-            .map_err(|_| numerical(format!("mode {m}: eigen-solver did not converge")))?;
+        if ne + no == 0 {
+            self.eig.set_diagonal(cmat, nn);
+        } else {
+            self.eig
+                .decompose(cmat, nn)
+                .map_err(|_| numerical(format!("mode {m}: eigen-solver did not converge")))?;
+        }
         let (k2, u) = (&self.eig.values, &self.eig.vectors);
         self.k.clear();
         self.k.extend(k2.iter().map(|&v| v.max(0.0).sqrt()));
@@ -222,26 +282,61 @@ impl LayerMode {
         let k2max = k2.iter().fold(0.0f64, |a, &v| a.max(v));
         let k2_noise = CONSERVATIVE_K2.max(K2_NOISE_EPS * f64::EPSILON * k2max);
         self.conservative = m == 0 && (ssa_s >= 1.0 || k2min < k2_noise);
-        self.v.clear();
-        self.v
-            .extend((0..nn).map(|i| (geo.mu[i] * geo.c[i]).sqrt()));
         let n2 = 2 * nn;
         self.g.clear();
         self.g.resize(n2 * nn, 0.0);
-        let (x, lu) = (&mut self.w1, &mut self.w2);
-        lu.clear();
-        lu.resize(nn, 0.0);
+        // with `Uc[k][j] = u_j[k]`: `Y = L Uc` and `X = L⁻ᵀ Uc` row by row (axpy form, vectorisable)
+        let uc = &mut self.w1;
+        uc.clear();
+        uc.resize(nn * nn, 0.0);
         for j in 0..nn {
-            let uj = &u[j * nn..(j + 1) * nn];
-            // x = L⁻ᵀ u_j, lu = L u_j
-            x.clear();
-            x.extend_from_slice(uj);
-            solve_lt(lt, nn, x);
-            mul_l(la, nn, uj, lu);
+            for k in 0..nn {
+                uc[k * nn + j] = u[j * nn + k];
+            }
+        }
+        let (ym, xm) = (&mut self.cmat, &mut self.t);
+        ym.clear();
+        ym.resize(nn * nn, 0.0);
+        xm.clear();
+        xm.resize(nn * nn, 0.0);
+        if diag_a {
             for i in 0..nn {
-                let v = self.v[i];
-                let s = lu[i] / v;
-                let d = -self.k[j] * x[i] / v;
+                let d = la[i * nn + i];
+                for (c, (y, x)) in uc[i * nn..(i + 1) * nn].iter().zip(
+                    ym[i * nn..(i + 1) * nn]
+                        .iter_mut()
+                        .zip(&mut xm[i * nn..(i + 1) * nn]),
+                ) {
+                    *y = c * d;
+                    *x = c / d;
+                }
+            }
+        } else {
+            for i in 0..nn {
+                let yi = &mut ym[i * nn..(i + 1) * nn];
+                for k in 0..=i {
+                    axpy(yi, la[i * nn + k], &uc[k * nn..(k + 1) * nn]);
+                }
+            }
+            for i in (0..nn).rev() {
+                let (head, tail) = xm.split_at_mut((i + 1) * nn);
+                let xi = &mut head[i * nn..];
+                xi.copy_from_slice(&uc[i * nn..(i + 1) * nn]);
+                for (k, xk) in tail.chunks_exact(nn).enumerate() {
+                    axpy(xi, -lt[i * nn + i + 1 + k], xk);
+                }
+                let inv = 1.0 / lt[i * nn + i];
+                for v in xi.iter_mut() {
+                    *v *= inv;
+                }
+            }
+        }
+        for i in 0..nn {
+            let vi = 1.0 / geo.v[i];
+            let (yi, xi) = (&ym[i * nn..(i + 1) * nn], &xm[i * nn..(i + 1) * nn]);
+            for j in 0..nn {
+                let s = yi[j] * vi;
+                let d = -self.k[j] * xi[j] * vi;
                 self.g[j * n2 + i] = 0.5 * (s + d);
                 self.g[j * n2 + nn + i] = 0.5 * (s - d);
             }
@@ -261,14 +356,14 @@ impl LayerMode {
             // h = (A⁻¹ r)_i / sqrt(c_i μ_i), r_i = sqrt(c_i μ_i)
             let y = &mut self.w2;
             y.clear();
-            y.extend_from_slice(&self.v);
+            y.extend_from_slice(geo.v);
             for i in 0..nn {
                 let row = &la[i * nn..(i + 1) * nn];
                 y[i] = (y[i] - dot(&row[..i], &y[..i])) / row[i];
             }
             solve_lt(lt, nn, y);
             self.h.clear();
-            self.h.extend((0..nn).map(|i| y[i] / self.v[i]));
+            self.h.extend((0..nn).map(|i| y[i] / geo.v[i]));
         }
         let mut res = f64::INFINITY;
         for &k in &self.k {
@@ -280,11 +375,11 @@ impl LayerMode {
     /// Solves for the beam particular solution `Z` with beam irradiance `fbeam` (normal to the beam),
     /// from the factors of the last [`homogeneous`](Self::homogeneous) call (see the module docs).
     pub fn particular(&mut self, geo: &ModeGeometry, fbeam: f64, umu0: f64) -> Result<(), RtError> {
-        let (nn, nstr, m) = (geo.nn, geo.nstr, geo.m);
-        let n2 = 2 * nn;
+        let (nn, m, nh) = (geo.nn, geo.m, geo.nh);
+        let [ne, no] = self.nterms;
         self.z.clear();
-        self.z.resize(n2, 0.0);
-        if fbeam == 0.0 || self.gl.iter().all(|&v| v == 0.0) {
+        self.z.resize(2 * nn, 0.0);
+        if fbeam == 0.0 || ne + no == 0 {
             return Ok(());
         }
         let fac = fbeam / (4.0 * std::f64::consts::PI) * if m == 0 { 1.0 } else { 2.0 };
@@ -292,19 +387,11 @@ impl LayerMode {
         let (p, q) = (&mut self.w1, &mut self.w2);
         p.clear();
         q.clear();
-        let gl = &self.gl[m..];
-        let l0 = &geo.lam0[m..nstr];
+        let (l0e, l0o) = (&geo.lam0_par[..ne], &geo.lam0_par[nh..nh + no]);
         for i in 0..nn {
-            let li = &geo.lam[i * nstr + m..(i + 1) * nstr];
-            let (mut even, mut odd) = (0.0, 0.0);
-            for (r, ((g, a), b)) in gl.iter().zip(li).zip(l0).enumerate() {
-                if r % 2 == 0 {
-                    even += g * a * b;
-                } else {
-                    odd += g * a * b;
-                }
-            }
-            let s = (geo.c[i] / geo.mu[i]).sqrt();
+            let even = dot(&self.ya[2 * i * nh..2 * i * nh + ne], l0e);
+            let odd = dot(&self.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no], l0o);
+            let s = geo.s[i];
             p.push(2.0 * fac * even * s);
             q.push(2.0 * fac * odd * s);
         }
@@ -326,9 +413,7 @@ impl LayerMode {
         for j in 0..nn {
             let uj = &u[j * nn..(j + 1) * nn];
             let a = dot(uj, yl) / (1.0 - umu0 * umu0 * k2[j]);
-            for (wi, x) in w.iter_mut().zip(uj) {
-                *wi += a * x;
-            }
+            axpy(w, a, uj);
         }
         // D~ = μ0 L⁻ᵀ w, S~ = μ0 (q - L Lᵀ D~)
         solve_lt(lt, nn, w);
@@ -338,8 +423,8 @@ impl LayerMode {
         mul_lt(lt, nn, w, yl);
         mul_l(la, nn, yl, yr);
         for i in 0..nn {
-            let s = umu0 * (q[i] - yr[i]) / self.v[i];
-            let d = w[i] / self.v[i];
+            let s = umu0 * (q[i] - yr[i]) / geo.v[i];
+            let d = w[i] / geo.v[i];
             self.z[i] = 0.5 * (s + d);
             self.z[nn + i] = 0.5 * (s - d);
         }
@@ -368,14 +453,33 @@ mod tests {
         }
         let mut lam0 = vec![0.0; nstr];
         assoc_legendre(m, nstr - 1, -umu0, &mut lam0);
+        let nh = (nstr - m).div_ceil(2);
+        let mut lam_par = vec![0.0; 2 * nh * nn];
+        for i in 0..nn {
+            split_parity(
+                &lam[i * nstr..(i + 1) * nstr],
+                m,
+                nh,
+                &mut lam_par[2 * i * nh..2 * (i + 1) * nh],
+            );
+        }
+        let mut lam0_par = vec![0.0; 2 * nh];
+        split_parity(&lam0, m, nh, &mut lam0_par);
+        let s: Vec<f64> = (0..nn).map(|i| (c[i] / mu[i]).sqrt()).collect();
+        let v: Vec<f64> = (0..nn).map(|i| (c[i] * mu[i]).sqrt()).collect();
         let geo = ModeGeometry {
             m,
             nn,
             nstr,
             mu: &mu,
             c: &c,
+            s: &s,
+            v: &v,
             lam: &lam,
             lam0: &lam0,
+            nh,
+            lam_par: &lam_par,
+            lam0_par: &lam0_par,
         };
         let mut lm = LayerMode::default();
         lm.homogeneous(&geo, ssa, chi, umu0).unwrap();

@@ -30,6 +30,72 @@ pub fn assoc_legendre(m: usize, lmax: usize, mu: f64, out: &mut [f64]) {
     }
 }
 
+/// Recurrence coefficients of [`assoc_legendre`] for one order `m`, so that the functions at many
+/// arguments cost two multiplications and a subtraction per degree (no square roots or divisions).
+#[derive(Debug, Clone, Default)]
+pub struct AssocLegendreTable {
+    m: usize,
+    lmax: usize,
+    /// `Π_{k<=m} ((2k-1)/(2k))^½`.
+    cm: f64,
+    /// `a_l = (2l-1)/(l²-m²)^½`, `b_l = ((l-1)²-m²)^½/(l²-m²)^½` at index `l`.
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl AssocLegendreTable {
+    /// Prepares the coefficients of order `m` up to degree `lmax`.
+    pub fn set(&mut self, m: usize, lmax: usize) {
+        if self.m == m && self.lmax == lmax && !self.a.is_empty() {
+            return;
+        }
+        self.m = m;
+        self.lmax = lmax;
+        self.cm = (1..=m)
+            .map(|k| ((2 * k - 1) as f64 / (2 * k) as f64).sqrt())
+            .product();
+        let mf = m as f64;
+        self.a.clear();
+        self.b.clear();
+        for l in 0..=lmax {
+            let lf = l as f64;
+            if l < m + 2 {
+                self.a.push(0.0);
+                self.b.push(0.0);
+            } else {
+                let d = (lf * lf - mf * mf).sqrt();
+                self.a.push((2.0 * lf - 1.0) / d);
+                self.b.push(((lf - 1.0) * (lf - 1.0) - mf * mf).sqrt() / d);
+            }
+        }
+    }
+
+    /// `Λ_l^m(mu)` for `l = m..=lmax` into `out[l]` (entries below `m` set to 0), as [`assoc_legendre`].
+    pub fn eval(&self, mu: f64, out: &mut [f64]) {
+        let (m, lmax) = (self.m, self.lmax);
+        for v in out.iter_mut().take(m.min(lmax + 1)) {
+            *v = 0.0;
+        }
+        if m > lmax {
+            return;
+        }
+        let s = (1.0 - mu * mu).max(0.0).sqrt();
+        let pmm = self.cm * s.powi(m as i32);
+        out[m] = pmm;
+        if lmax == m {
+            return;
+        }
+        out[m + 1] = ((2 * m + 1) as f64).sqrt() * mu * pmm;
+        let (mut p0, mut p1) = (pmm, out[m + 1]);
+        for l in m + 2..=lmax {
+            let p2 = self.a[l] * mu * p1 - self.b[l] * p0;
+            out[l] = p2;
+            p0 = p1;
+            p1 = p2;
+        }
+    }
+}
+
 /// Writes `P_l(x)` for `l = 0..out.len()`.
 pub fn legendre_series(x: f64, out: &mut [f64]) {
     if out.is_empty() {
@@ -128,6 +194,21 @@ mod tests {
 #[cfg(test)]
 mod table_tests {
     use super::*;
+    #[test]
+    fn assoc_table_matches_recurrence() {
+        let mut t = AssocLegendreTable::default();
+        for m in [0usize, 1, 3, 7, 31] {
+            t.set(m, 31);
+            for &mu in &[-1.0, -0.6, 0.01, 0.5, 0.99, 1.0] {
+                let (mut a, mut b) = (vec![0.0; 32], vec![0.0; 32]);
+                t.eval(mu, &mut a);
+                assoc_legendre(m, 31, mu, &mut b);
+                for l in 0..32 {
+                    assert!((a[l] - b[l]).abs() < 1e-14, "m={m} mu={mu} l={l}");
+                }
+            }
+        }
+    }
     #[test]
     fn table_matches_recurrence() {
         let mut t = LegendreTable::default();

@@ -69,6 +69,7 @@
 pub mod banded;
 pub mod bvp;
 pub mod correction;
+pub mod dense;
 pub mod homogeneous;
 pub mod integrate;
 pub mod json;

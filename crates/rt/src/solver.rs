@@ -3,9 +3,10 @@
 use crate::RtError;
 use crate::bvp::{BlockSweep, BoundarySystem};
 use crate::correction;
-use crate::homogeneous::{LayerMode, ModeGeometry};
+use crate::dense::dot;
+use crate::homogeneous::{LayerMode, ModeGeometry, split_parity};
 use crate::integrate::{LayerSource, Segment, segment_source};
-use crate::legendre::{LegendreTable, assoc_legendre};
+use crate::legendre::{AssocLegendreTable, LegendreTable};
 use crate::phase::ScaledLayer;
 use crate::problem::{OutputMode, Problem, Solution};
 use crate::quadrature::double_gauss;
@@ -38,6 +39,15 @@ pub struct Solver {
     lam: Vec<f64>,
     lam0: Vec<f64>,
     lam_u: Vec<f64>,
+    /// Parity-split Legendre tables of the current mode (see [`ModeGeometry`]), at the quadrature
+    /// nodes, at `-μ0` and at the user angles (`2 nh` per direction).
+    nh: usize,
+    lam_par: Vec<f64>,
+    lam0_par: Vec<f64>,
+    lam_u_par: Vec<f64>,
+    /// `(c_i / μ_i)^½` and `(c_i μ_i)^½`.
+    qs: Vec<f64>,
+    qv: Vec<f64>,
     amp: Vec<f64>,
     quad_i: Vec<f64>,
     below: Vec<f64>,
@@ -45,6 +55,7 @@ pub struct Solver {
     pl_mu: Vec<f64>,
     pl_mu0: Vec<f64>,
     legendre: LegendreTable,
+    assoc: AssocLegendreTable,
     phasa: Vec<f64>,
     rcol: Vec<f64>,
     sweep: BlockSweep,
@@ -165,8 +176,13 @@ impl Solver {
                     nstr: p.nstr,
                     mu: &self.mu,
                     c: &self.c,
+                    s: &self.qs,
+                    v: &self.qv,
                     lam: &self.lam,
                     lam0: &self.lam0,
+                    nh: self.nh,
+                    lam_par: &self.lam_par,
+                    lam0_par: &self.lam0_par,
                 };
                 for lc in 0..nl {
                     let sl = &self.layers[lc];
@@ -183,6 +199,7 @@ impl Solver {
                     }
                     self.modes[lc].particular(&geo, p.fbeam, umu0e)?;
                 }
+                self.segment_exponentials(p, umu0e);
                 for (ia, (out, &albedo)) in outs.iter_mut().zip(albedos).enumerate() {
                     // the ground enters only mode 0: higher modes are solved once
                     if m == 0 || ia == 0 {
@@ -224,6 +241,8 @@ impl Solver {
         let nn = p.nstr / 2;
         if self.nn != nn || self.mu.len() != nn {
             let (mu, c) = double_gauss(nn);
+            self.qs = (0..nn).map(|i| (c[i] / mu[i]).sqrt()).collect();
+            self.qv = (0..nn).map(|i| (c[i] * mu[i]).sqrt()).collect();
             self.mu = mu;
             self.c = c;
             self.nn = nn;
@@ -263,25 +282,47 @@ impl Solver {
     /// Legendre functions of mode `m` at the quadrature nodes, at `-μ0` and at the user angles.
     fn mode_geometry(&mut self, p: &Problem, m: usize, umu0: f64) {
         let nstr = p.nstr;
-        let lmax = nstr - 1;
+        self.assoc.set(m, nstr - 1);
         self.lam.resize(self.nn * nstr, 0.0);
         for i in 0..self.nn {
-            assoc_legendre(m, lmax, self.mu[i], &mut self.lam[i * nstr..(i + 1) * nstr]);
+            self.assoc
+                .eval(self.mu[i], &mut self.lam[i * nstr..(i + 1) * nstr]);
         }
         self.lam0.resize(nstr, 0.0);
-        assoc_legendre(m, lmax, -umu0, &mut self.lam0);
+        self.assoc.eval(-umu0, &mut self.lam0);
         self.lam_u.resize(p.umu.len() * nstr, 0.0);
         for (iu, &u) in p.umu.iter().enumerate() {
-            assoc_legendre(m, lmax, u, &mut self.lam_u[iu * nstr..(iu + 1) * nstr]);
+            self.assoc
+                .eval(u, &mut self.lam_u[iu * nstr..(iu + 1) * nstr]);
+        }
+        let nh = (nstr - m).div_ceil(2);
+        self.nh = nh;
+        for (tab, par, n) in [
+            (&self.lam, &mut self.lam_par, self.nn),
+            (&self.lam0, &mut self.lam0_par, 1),
+            (&self.lam_u, &mut self.lam_u_par, p.umu.len()),
+        ] {
+            par.resize(2 * nh * n, 0.0);
+            for d in 0..n {
+                split_parity(
+                    &tab[d * nstr..(d + 1) * nstr],
+                    m,
+                    nh,
+                    &mut par[2 * d * nh..2 * (d + 1) * nh],
+                );
+            }
         }
     }
 
-    /// Values of all `2nn` solution columns of layer `lc` in all `2nn` directions at local depths
-    /// `ta = t - a`, `tb = b - t`, into `out[d * 2nn + col]` (one exponential per column).
-    fn column_values(&self, lc: usize, ta: f64, tb: f64, out: &mut [f64]) {
+    /// Values of all `2nn` solution columns of layer `lc` in all `2nn` directions at the layer top
+    /// (`at_top`) or bottom, into `out[d * 2nn + col]`, with the layer exponentials `e^{-k_j Δ}` of
+    /// [`segment_exponentials`](Self::segment_exponentials).
+    fn column_values(&self, lc: usize, at_top: bool, out: &mut [f64]) {
         let nn = self.nn;
         let n2 = 2 * nn;
         let lm = &self.modes[lc];
+        let ta = if at_top { 0.0 } else { self.layers[lc].dtau_s };
+        let e_dl = &self.seg_exp.lay_k[lc * nn..(lc + 1) * nn];
         for j in 0..nn {
             let g = &lm.g[j * n2..(j + 1) * n2];
             if lm.conservative && j == 0 {
@@ -292,7 +333,11 @@ impl Solver {
                     out[(nn + i) * n2 + nn] = ta - lm.h[i];
                 }
             } else {
-                let (et, eb) = ((-lm.k[j] * ta).exp(), (-lm.k[j] * tb).exp());
+                let (et, eb) = if at_top {
+                    (1.0, e_dl[j])
+                } else {
+                    (e_dl[j], 1.0)
+                };
                 // the -k solution (column nn + j) has the hemispheres swapped
                 for i in 0..nn {
                     out[i * n2 + j] = g[i] * et;
@@ -325,9 +370,8 @@ impl Solver {
         top.resize(nl * nb, 0.0);
         bot.resize(nl * nb, 0.0);
         for lc in 0..nl {
-            let dt = self.layers[lc].dtau_s;
-            self.column_values(lc, 0.0, dt, &mut top[lc * nb..(lc + 1) * nb]);
-            self.column_values(lc, dt, 0.0, &mut bot[lc * nb..(lc + 1) * nb]);
+            self.column_values(lc, true, &mut top[lc * nb..(lc + 1) * nb]);
+            self.column_values(lc, false, &mut bot[lc * nb..(lc + 1) * nb]);
         }
         // top: downward directions at tau = 0
         let mut b_top = std::mem::take(&mut self.b_top);
@@ -400,14 +444,20 @@ impl Solver {
         })
     }
 
-    /// Discrete-ordinate intensities of the current mode at scaled depth `t` in layer `lc` into `quad_i`.
-    fn quad_intensity(&mut self, lc: usize, t: f64, umu0: f64) {
+    /// Discrete-ordinate intensities of the current mode at scaled depth `t` in layer `lc` into `quad_i`;
+    /// with `level = Some(lu)` the exponentials of output level `lu` (at depth `t`) are taken from
+    /// [`segment_exponentials`](Self::segment_exponentials).
+    fn quad_intensity(&mut self, lc: usize, t: f64, umu0: f64, level: Option<usize>) {
         let nn = self.nn;
         let n2 = 2 * nn;
         let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
         let (ta, tb) = ((t - a).max(0.0), (b - t).max(0.0));
-        let eb = (-t / umu0).exp();
         let lm = &self.modes[lc];
+        let sx = &self.seg_exp;
+        let eb = match level {
+            Some(lu) => sx.lev_bt[lu],
+            None => (-t / umu0).exp(),
+        };
         let x = &self.x[n2 * lc..n2 * (lc + 1)];
         let qi = &mut self.quad_i;
         qi.clear();
@@ -424,7 +474,11 @@ impl Solver {
                 }
                 continue;
             }
-            let (ct, cb) = (xt * (-lm.k[j] * ta).exp(), xb * (-lm.k[j] * tb).exp());
+            let (et, ebt) = match level {
+                Some(lu) => (sx.lev_ka[lu * nn + j], sx.lev_kb[lu * nn + j]),
+                None => ((-lm.k[j] * ta).exp(), (-lm.k[j] * tb).exp()),
+            };
+            let (ct, cb) = (xt * et, xb * ebt);
             let (gu, gd) = g.split_at(nn);
             // the -k solution has the hemispheres swapped
             for i in 0..nn {
@@ -438,7 +492,7 @@ impl Solver {
         let nn = self.nn;
         for lu in 0..p.utau.len() {
             let (lc, t) = (self.lev_layer[lu], self.lev_taup[lu]);
-            self.quad_intensity(lc, t, umu0);
+            self.quad_intensity(lc, t, umu0, Some(lu));
             let (mut fup, mut fdn, mut sum) = (0.0, 0.0, 0.0);
             for i in 0..nn {
                 let w = self.c[i] * self.mu[i];
@@ -471,7 +525,7 @@ impl Solver {
         // Ground-leaving and sky radiance of the mode (isotropic, so only m = 0).
         let mut ibot = 0.0;
         if m0 && albedo > 0.0 {
-            self.quad_intensity(nl - 1, self.taucp[nl], umu0);
+            self.quad_intensity(nl - 1, self.taucp[nl], umu0, None);
             let mut f = 0.0;
             for i in 0..nn {
                 f += self.c[i] * self.mu[i] * self.quad_i[nn + i];
@@ -486,7 +540,6 @@ impl Solver {
             .first()
             .and_then(|r| r.first())
             .map_or(0, |c| c.len());
-        self.segment_exponentials(p, umu0);
         for iu in 0..p.umu.len() {
             let umu = p.umu[iu];
             let lu_ = &self.lam_u[iu * nstr..(iu + 1) * nstr];
@@ -501,30 +554,26 @@ impl Solver {
                 let y = &mut self.yproj;
                 y.clear();
                 y.resize(n2, 0.0);
-                let mut xs = 0.0;
-                let gl = &lm.gl[m..nstr];
-                let lu_m = &lu_[m..nstr];
+                let nh = self.nh;
+                let [ne, no] = lm.nterms;
+                let (ue, uo) = (
+                    &self.lam_u_par[2 * iu * nh..2 * iu * nh + ne],
+                    &self.lam_u_par[(2 * iu + 1) * nh..(2 * iu + 1) * nh + no],
+                );
                 for i in 0..nn {
-                    let li = &self.lam[i * nstr + m..(i + 1) * nstr];
-                    let (mut even, mut odd) = (0.0, 0.0);
-                    let mut it = gl
-                        .chunks_exact(2)
-                        .zip(lu_m.chunks_exact(2).zip(li.chunks_exact(2)));
-                    for (g2, (u2, l2)) in &mut it {
-                        even += g2[0] * u2[0] * l2[0];
-                        odd += g2[1] * u2[1] * l2[1];
-                    }
-                    if gl.len() % 2 == 1 {
-                        let r = gl.len() - 1;
-                        even += gl[r] * lu_m[r] * li[r];
-                    }
+                    let even = dot(&lm.ya[2 * i * nh..2 * i * nh + ne], ue);
+                    let odd = dot(&lm.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no], uo);
                     // weights c_i folded in
                     y[i] = 0.5 * self.c[i] * (even + odd);
                     y[nn + i] = 0.5 * self.c[i] * (even - odd);
                 }
-                for ((g, u), l0) in gl.iter().zip(lu_m).zip(&self.lam0[m..nstr]) {
-                    xs += g * u * l0;
-                }
+                let lg = m + ne.max(no) * 2;
+                let xs = if lg > m {
+                    let r = m..lg.min(nstr);
+                    dot3(&lm.gl[r.clone()], &lu_[r.clone()], &self.lam0[r])
+                } else {
+                    0.0
+                };
                 let (yp, ym) = y.split_at(nn);
                 for j in 0..nn {
                     let (gu, gd) = lm.g[j * n2..(j + 1) * n2].split_at(nn);
@@ -799,24 +848,10 @@ impl Solver {
     }
 }
 
-/// `Σ a_i b_i` over the shorter of the two, with four partial sums (vectorisable).
+/// `Σ a_i b_i c_i`.
 #[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0f64; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
+fn dot3(a: &[f64], b: &[f64], c: &[f64]) -> f64 {
+    a.iter().zip(b).zip(c).map(|((x, y), z)| x * y * z).sum()
 }
 
 /// Per layer: `e^{-k_j Δ}`, `e^{-a/μ0}`, `e^{-Δ/μ0}`; per output level `t` in `[a, b]`:

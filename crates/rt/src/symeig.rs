@@ -7,6 +7,8 @@
 //! `(8/3 + 6) n³` flops, a third of the instructions of the general-purpose `nalgebra::SymmetricEigen`
 //! (which allocates and works through generic storage).
 
+use crate::dense::avx2_dispatch;
+
 /// Reusable work space and result of [`SymEigen::decompose`].
 #[derive(Debug, Clone, Default)]
 pub struct SymEigen {
@@ -29,9 +31,53 @@ pub struct NoConvergence;
 const MAX_ITER: usize = 60;
 
 impl SymEigen {
-    /// Decomposes the symmetric `n × n` matrix `a` (row-major; only symmetry is assumed, both triangles
-    /// are read).
-    pub fn decompose(&mut self, a: &[f64], n: usize) -> Result<(), NoConvergence> {
+    avx2_dispatch! {
+        /// Decomposes the symmetric `n × n` matrix `a` (row-major; only symmetry is assumed, both
+        /// triangles are read).
+        pub fn decompose / decompose_avx2 => decompose_impl(
+            &mut self,
+            a: &[f64],
+            n: usize,
+        ) -> Result<(), NoConvergence>
+    }
+
+    /// `[[a, b], [b, c]]` by one Jacobi rotation (Golub & Van Loan, Algorithm 8.5.1), accurate to
+    /// round-off.
+    fn decompose_2x2(&mut self, a: f64, b: f64, c: f64) {
+        self.n = 2;
+        let (cs, sn, t) = if b == 0.0 {
+            (1.0, 0.0, 0.0)
+        } else {
+            let tau = (c - a) / (2.0 * b);
+            let t = tau.signum() / (tau.abs() + (1.0 + tau * tau).sqrt());
+            let cs = 1.0 / (1.0 + t * t).sqrt();
+            (cs, t * cs, t)
+        };
+        self.values.clear();
+        self.values.extend([a - t * b, c + t * b]);
+        self.vectors.clear();
+        self.vectors.extend([cs, -sn, sn, cs]);
+    }
+
+    /// The decomposition of a diagonal matrix (`a` row-major, only its diagonal is read): eigenvalues
+    /// the diagonal, eigenvectors the unit vectors.
+    pub fn set_diagonal(&mut self, a: &[f64], n: usize) {
+        self.n = n;
+        self.values.clear();
+        self.values.extend((0..n).map(|i| a[i * n + i]));
+        self.vectors.clear();
+        self.vectors.resize(n * n, 0.0);
+        for i in 0..n {
+            self.vectors[i * n + i] = 1.0;
+        }
+    }
+
+    #[inline(always)]
+    fn decompose_impl(&mut self, a: &[f64], n: usize) -> Result<(), NoConvergence> {
+        if n == 2 {
+            self.decompose_2x2(a[0], a[1], a[3]);
+            return Ok(());
+        }
         self.n = n;
         // reversed order (P A P): the reduction then starts from the last row, as EISPACK's tred2,
         // which keeps the small eigenvalues of the solver's graded matrices accurate
@@ -53,6 +99,7 @@ impl SymEigen {
         Ok(())
     }
 
+    #[inline(always)]
     /// Householder reduction `A = Q T Qᵀ` on the full symmetric matrix in `v` (every inner loop runs
     /// along a row): `values` the diagonal of `T`, `e[i] = T[i][i-1]`, `vectors = Qᵀ`.
     fn tridiagonalise(&mut self) {
@@ -145,6 +192,7 @@ impl SymEigen {
         }
     }
 
+    #[inline(always)]
     /// Implicit QL on the tridiagonal matrix; rotations applied to the rows of `vectors`.
     fn tql2(&mut self) -> Result<(), NoConvergence> {
         let n = self.n;
