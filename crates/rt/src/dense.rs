@@ -4,7 +4,7 @@
 //! the serial dependency of a plain `Σ a_i b_i` dominate: [`dot`] keeps four independent partial
 //! sums, which the compiler turns into vector code. The routines that do the `O(nstr³)` work
 //! (eigen-solution, boundary-condition sweep) are compiled twice, for the baseline x86-64 target
-//! and for AVX2 ([`avx2_dispatch!`]); the AVX2 copy runs when the CPU has it. Both copies perform the
+//! and for AVX2 (`avx2_dispatch!`); the AVX2 copy runs when the CPU has it. Both copies perform the
 //! same floating-point operations in the same order (no fused multiply-adds are requested), so the
 //! results do not depend on the CPU.
 

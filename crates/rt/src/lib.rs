@@ -10,56 +10,75 @@
 //!
 //! Discrete ordinates with analytic eigen-solutions, as DISORT:
 //!
-//! 1. **Delta-M** scaling of every layer with `f = chi_nstr` ([`phase`]).
+//! 1. **Delta-M** scaling of every layer with `f = chi_nstr` ([`phase`]); moments are generated only
+//!    as far as they are used and cut at the last non-zero one (Rayleigh: `l <= 2`).
 //! 2. **Double-Gauss** quadrature, `nstr/2` nodes per hemisphere ([`quadrature`]).
 //! 3. **Fourier azimuth modes** `m = 0..nstr-1`; per mode and layer the homogeneous solutions
 //!    `G e^{∓kτ}` from the half-size product `(α-β)(α+β)` of the DISORT eigenproblem, made
 //!    *symmetric* (Cholesky-reduced `Lᵀ B L`, see [`homogeneous`]) and solved by Householder
-//!    tridiagonalisation + implicit QL on flat, reused buffers ([`symeig`]); the beam particular
-//!    solution `Z e^{-τ/μ0}` from the same factors in `O(nn²)` (no `nstr × nstr` LU).
+//!    tridiagonalisation + implicit QL on flat, reused buffers ([`symeig`]; `2 × 2` by one Jacobi
+//!    rotation); the beam particular solution `Z e^{-τ/μ0}` from the same factors in `O(nn²)` (no
+//!    `nstr × nstr` LU). The Legendre sums of the eigenproblem, of the beam source and of the
+//!    user-angle source share one parity-split table per mode and stop at the last scattering
+//!    moment; where no odd moment scatters (Rayleigh or isotropic layers in mode 0) `A` is diagonal
+//!    and needs no factorisation, and a mode in which a layer does not scatter at all needs no
+//!    eigen-solver.
 //! 4. The **boundary-condition system** (top illumination, continuity at interfaces, Lambertian ground)
 //!    in DISORT's scaled form — each exponential is referenced to the layer boundary it decays from, so
 //!    every matrix entry is ≤ 1 and any optical thickness is stable — solved by block elimination
 //!    layer by layer (`2nn × 2nn` blocks with partial pivoting, [`bvp`]): `≈ 15 nn³` per interface
-//!    instead of `≈ 36 nn³` per layer for DISORT's band LU (kept in [`banded`] for its dense kernels).
+//!    instead of `≈ 36 nn³` per layer for DISORT's band LU (kept in [`banded`] for its dense kernels);
+//!    systems of at most 16 unknowns (few streams) as one dense LU.
 //! 5. **Radiances at user angles and levels** by integrating the source function analytically
 //!    (closed forms in [`integrate`]); the levels may lie inside layers. The exponentials of every
-//!    segment are computed once per mode and shared by all user directions, with `expm1` only where a
-//!    difference of exponentials would cancel.
+//!    segment are computed once per mode and shared by the fluxes, the boundary system and all user
+//!    directions, with `expm1` only where a difference of exponentials would cancel.
 //! 6. **Nakajima–Tanaka TMS + IMS** corrections ([`correction`]) so that radiances of forward-peaked
 //!    phase functions (aerosol, cloud) are accurate with few streams (`intensity_correction = false`
 //!    in the JSON input, or [`Solver::set_intensity_correction`], switches them off; DISORT 4's
-//!    `old_intensity_correction = false` is refused).
+//!    `old_intensity_correction = false` is refused). The TMS needs each layer's phase function at one
+//!    scattering angle per user direction: Henyey–Greenstein layers whose moment series is converged
+//!    at `nmom` (omitted tail below `1e-12` of the function) use the closed form, other layers one
+//!    Legendre series, `nmom` long only where the IMS or an azimuthal average needs it; zenith and
+//!    nadir share one series (`P_k(-x) = (-1)^k P_k(x)`).
 //!
 //! The alternative, adding–doubling, needs many doubling steps for thick layers and a separate
 //! interpolation for user angles and interior levels; the eigen-solution is exact in τ (one step per
 //! layer whatever its thickness, user levels anywhere at no extra cost) and its cost scales as
 //! `L·nstr³` per mode. Speed comes from solving only the modes that can contribute: fluxes and nadir or
 //! zenith radiance need `m = 0` only ([`OutputMode`]), a factor ≈ `nstr` less work than the full field,
-//! and several ground albedos share the layer solutions ([`Solver::solve_albedos`]).
+//! and several ground albedos share the layer solutions ([`Solver::solve_albedos`]). The routines that
+//! do the `O(nstr³)` work are compiled twice, for baseline x86-64 and for AVX2, and the AVX2 copy runs
+//! where the CPU has it ([`dense`]); both perform the same operations in the same order, so results do
+//! not depend on the CPU.
 //!
 //! # Speed (measured)
 //!
 //! `chimes bench rt` (two-layer aerosol / thin-cloud cases; cdisort 2.1.3 through `nanodisort` timed in
-//! the same run; minimum wall time over repeated solves, which rejects preemption on the shared
-//! 2-core machine), the previous version (band LU, `nalgebra` eigen-solver and `nstr × nstr` LU for
-//! the particular solution) and this one run back to back, ratio = cdisort time / chimes-rt time:
+//! the same run, called with the same outputs as ours — cdisort also solves only `m = 0` for
+//! `umu = [-1, 1]`, and gets its moments precomputed; minimum wall time over repeated solves, which
+//! rejects preemption on the shared 2-core machine). Ratio = cdisort time / chimes-rt time at the same
+//! streams; the errors against the 64-stream reference agree with cdisort's to the printed digits
+//! (same delta-M + TMS/IMS), so the equal-error ratio printed by the bench (cdisort's fastest run that
+//! is at least as accurate as ours) is the same-streams ratio. Three versions (the previous one, then
+//! the TMS at one angle, then this one):
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  | 1.45 / 1.45 → 2.2 / 2.2 | 1.7 / 1.7 → 2.2 / 2.1 |
-//! | 8  | 1.46 / 1.44 → 2.2 / 2.2 | 1.6 / 1.5 → 2.1 / 2.0 |
-//! | 16 | 1.43 / 1.38 → 2.2 / 2.2 | 1.3 / 1.1 → 1.8 / 1.8 |
-//! | 32 | 1.36 / 1.35 → 2.5 / 2.4 | 1.1 / 1.1 → 1.7 / 1.7 |
+//! | 4  | 2.2 / 2.2 → 3.9 / 4.1 | 2.2 / 2.1 → 3.8 / 3.8 |
+//! | 8  | 2.2 / 2.2 → 3.0 / 3.0 | 2.1 / 2.0 → 2.7 / 2.8 |
+//! | 16 | 2.2 / 2.2 → 2.8 / 2.7 | 1.8 / 1.8 → 2.1 / 2.1 |
+//! | 32 | 2.4 / 2.4 → 3.2 / 3.1 | 1.7 / 1.6 → 2.2 / 2.2 |
 //!
-//! at equal error (same streams, same delta-M + TMS/IMS: the errors against the 64-stream reference
-//! agree with cdisort's to the printed digits). Own time per solve, fluxes + nadir: 6.4 → 4.2 µs (4
-//! streams), 29 → 18.6 µs (16), 119 → 66 µs (32); full field at 32 streams 2.99 → 1.98 ms.
-//! Instruction counts (callgrind, `examples/rt_loop`, aerosol case, per solve, fluxes + nadir):
-//! 4 streams 93k → 55k, 16 streams 470k → 278k, 32 streams 2.2M → 1.07M; with 11 layers at 32
-//! streams 12.3M → 6.4M. The 5× goal for fluxes + nadir is not reached: what remains is spread over
-//! the eigen-solver, the block eliminations (tiny matrices, loop overhead dominates), the source
-//! integrals and the 257-moment single-scattering correction, none above a quarter of the time.
+//! Own time per solve, fluxes + nadir: 4.2 → 2.4 µs (4 streams), 18.7 → 14.9 µs (16), 67 → 50 µs
+//! (32); full field at 32 streams 2.0 → 1.5 ms. Instruction counts (callgrind, `examples/rt_loop`,
+//! aerosol case, per solve, fluxes + nadir, before → TMS at one angle → now): 4 streams 54.5k → 42.9k
+//! → 39.1k, 8: 102k → 91k → 84k, 16: 276k → 264k → 230k, 32: 1.06M → 1.05M → 0.79M; full field at
+//! 32 streams 30.9M → 23.8M. The 5× goal for fluxes + nadir is **not reached** (3–4×): at 32 streams
+//! what remains is the eigen-solver of the two layers (≈ 21 %), the boundary sweep (≈ 32 %, two
+//! `nn × nn` and one `2nn × 2nn` pivoted LU with `nn + 1` right-hand sides) and the rest of the
+//! eigen-solution (≈ 22 %); at 4 streams it is spread over bookkeeping of tiny matrices,
+//! exponentials and the single-scattering integrals, none above 15 %.
 //!
 //! Numerical safeguards: conservative scattering uses the exact linear-in-τ pair (no dithering of the
 //! albedo) whenever `ω' = 1` or the smallest `k²` is at the eigen-solver's round-off level; the beam
