@@ -32,7 +32,8 @@
 //! 5. **Radiances at user angles and levels** by integrating the source function analytically
 //!    (closed forms in [`integrate`]); the levels may lie inside layers. The exponentials of every
 //!    segment are computed once per mode and shared by the fluxes, the boundary system and all user
-//!    directions, with `expm1` only where a difference of exponentials would cancel.
+//!    directions, with `expm1` only where a difference of exponentials would cancel; a level at the
+//!    far boundary of a layer reuses the whole-layer integral.
 //! 6. **Nakajima–Tanaka TMS + IMS** corrections ([`correction`]) so that radiances of forward-peaked
 //!    phase functions (aerosol, cloud) are accurate with few streams (`intensity_correction = false`
 //!    in the JSON input, or [`Solver::set_intensity_correction`], switches them off; DISORT 4's
@@ -40,7 +41,9 @@
 //!    scattering angle per user direction: Henyey–Greenstein layers whose moment series is converged
 //!    at `nmom` (omitted tail below `1e-12` of the function) use the closed form, other layers one
 //!    Legendre series, `nmom` long only where the IMS or an azimuthal average needs it; zenith and
-//!    nadir share one series (`P_k(-x) = (-1)^k P_k(x)`).
+//!    nadir share one series (`P_k(-x) = (-1)^k P_k(x)`). Without azimuth dependence the TMS term has
+//!    the form of the beam source and is added to the mode-0 beam amplitude of each layer, so it
+//!    costs no integration of its own.
 //!
 //! The alternative, adding–doubling, needs many doubling steps for thick layers and a separate
 //! interpolation for user angles and interior levels; the eigen-solution is exact in τ (one step per

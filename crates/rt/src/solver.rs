@@ -51,6 +51,8 @@ pub struct Solver {
     amp: Vec<f64>,
     quad_i: Vec<f64>,
     below: Vec<f64>,
+    /// Per layer: source integral and transmission of the whole layer along the current direction.
+    whole: Vec<(f64, f64)>,
     pl: Vec<f64>,
     pl_mu: Vec<f64>,
     pl_mu0: Vec<f64>,
@@ -67,6 +69,8 @@ pub struct Solver {
     seg_exp: SegmentExps,
     /// If true, the TMS/IMS intensity corrections are skipped (DISORT's `intensity_correction = false`).
     no_intensity_correction: bool,
+    /// Per user angle and layer: TMS weight folded into the mode-0 beam source (not [`OutputMode::Full`]).
+    tms_w: Vec<f64>,
     /// Per user angle: `Σ_l w_l Λ_l(μ_u) Λ_l(μ_i)` split by parity (source-function projections).
     yproj: Vec<f64>,
 }
@@ -151,6 +155,12 @@ impl Solver {
             0
         };
 
+        // without azimuth dependence the TMS term is folded into the mode-0 beam source
+        let fold_tms =
+            want_uu && p.mode != OutputMode::Full && p.fbeam > 0.0 && !self.no_intensity_correction;
+        if fold_tms {
+            self.corrections(p, None);
+        }
         let mut umu0e = p.umu0;
         let mut attempt = 0;
         'attempt: loop {
@@ -222,7 +232,7 @@ impl Solver {
             } else {
                 first[0].uu.clone()
             };
-            self.corrections(p, &mut first[0]);
+            self.corrections(p, Some(&mut first[0]));
             // the corrections do not depend on the ground: add the same increments to the others
             for out in rest.iter_mut() {
                 for (iu, row) in out.uu.iter_mut().enumerate() {
@@ -522,6 +532,8 @@ impl Solver {
         let n2 = 2 * nn;
         let nl = p.layers.len();
         let m0 = m == 0;
+        // the TMS weights of `corrections(p, None)` (same condition as there)
+        let fold = p.mode != OutputMode::Full && p.fbeam > 0.0 && !self.no_intensity_correction;
         // Ground-leaving and sky radiance of the mode (isotropic, so only m = 0).
         let mut ibot = 0.0;
         if m0 && albedo > 0.0 {
@@ -588,6 +600,9 @@ impl Solver {
                 let (zu, zd) = lm.z.split_at(nn);
                 let sz: f64 = (0..nn).map(|i| zu[i] * yp[i] + zd[i] * ym[i]).sum();
                 self.amp[ab + n2] = sz + fac * xs;
+                if m0 && fold {
+                    self.amp[ab + n2] += fac * self.tms_w[iu * nl + lc];
+                }
                 for j in 0..n2 {
                     self.amp[ab + j] *= self.x[n2 * lc + j];
                 }
@@ -613,11 +628,15 @@ impl Solver {
                 };
                 segment_source(&s.layer_source(lc, na, umu0), &seg, umu)
             };
+            // (whole-layer integrals kept for the levels at the far boundary of a layer)
+            self.whole.clear();
+            self.whole.resize(nl, (0.0, 1.0));
             if umu > 0.0 {
                 let mut v = ibot;
                 for lc in (0..nl).rev() {
                     self.below[lc] = v;
                     let (add, tr) = whole(self, lc);
+                    self.whole[lc] = (add, tr);
                     v = v * tr + add;
                 }
             } else {
@@ -625,6 +644,7 @@ impl Solver {
                 for lc in 0..nl {
                     self.below[lc] = v;
                     let (add, tr) = whole(self, lc);
+                    self.whole[lc] = (add, tr);
                     v = v * tr + add;
                 }
             }
@@ -655,7 +675,13 @@ impl Solver {
                         beam_dl: sx.lev_bd[lu],
                     }
                 };
-                let (add, tr) = segment_source(&self.layer_source(lc, na, umu0), &seg, umu);
+                // the segment is the whole layer (same exponentials, same result) at its top for
+                // upward and at its bottom for downward directions
+                let (add, tr) = if (umu > 0.0 && t == a) || (umu < 0.0 && t == b) {
+                    self.whole[lc]
+                } else {
+                    segment_source(&self.layer_source(lc, na, umu0), &seg, umu)
+                };
                 let val = self.below[lc] * tr + add;
                 let row = &mut out.uu[iu][lu];
                 if p.mode == OutputMode::Full {
@@ -725,7 +751,12 @@ impl Solver {
     /// the layer has one ([`ScaledLayer::exact_phase`]), else one Legendre series, as long as the
     /// longest moment series that is summed (at least `nstr`, for the delta-M part), and `nmom` long
     /// only where the IMS needs it. Zenith and nadir share one series: `P_k(-x) = (-1)^k P_k(x)`.
-    fn corrections(&mut self, p: &Problem, out: &mut Solution) {
+    ///
+    /// Without the azimuth dependence (not [`OutputMode::Full`]) the TMS single-scattering term has the
+    /// form of the beam source, so it is folded into the mode-0 beam amplitude of
+    /// [`user_intensities`](Self::user_intensities): with `out == None` this only computes the weights
+    /// into `tms_w`, and with `out` it then adds just the IMS.
+    fn corrections(&mut self, p: &Problem, mut out: Option<&mut Solution>) {
         let nl = p.layers.len();
         let nstr = p.nstr;
         let umu0 = p.umu0;
@@ -733,10 +764,16 @@ impl Solver {
         let theta0 = (-umu0).acos().to_degrees();
         let full = p.mode == OutputMode::Full;
         let ncols = out
-            .uu
-            .first()
+            .as_ref()
+            .and_then(|o| o.uu.first())
             .and_then(|r| r.first())
-            .map_or(0, |c| c.len());
+            .map_or(1, |c| c.len());
+        let folded = !full;
+        let weights_only = out.is_none();
+        if weights_only {
+            self.tms_w.clear();
+            self.tms_w.resize(p.umu.len() * nl, 0.0);
+        }
         let aureole_at = |umu: f64| {
             umu < 0.0
                 && (theta0 - umu.acos().to_degrees()).abs() <= AUREOLE_DEG
@@ -782,6 +819,9 @@ impl Solver {
             // the phase function at one scattering angle (else its azimuthal average)
             let at_angle = full || umu.abs() == 1.0;
             let aureole = aureole_at(umu);
+            if folded && !weights_only && !aureole {
+                continue;
+            }
             if !at_angle {
                 self.legendre.series(umu, &mut pl_mu);
             }
@@ -817,10 +857,17 @@ impl Solver {
                     // TMS (STWL eq. 68): exact single scattering minus its delta-M counterpart
                     self.phasa[lc] = sl.ssa * pa / (1.0 - sl.f * sl.ssa) - sl.ssa_s * pm;
                 }
+                let Some(out) = out.as_deref_mut() else {
+                    self.tms_w[iu * nl..(iu + 1) * nl].copy_from_slice(&self.phasa);
+                    continue;
+                };
                 for lu in 0..p.utau.len() {
                     let (q, t) = (self.lev_layer[lu], self.lev_taup[lu]);
-                    let mut d =
-                        correction::single_scatter(&self.phasa, &self.taucp, q, t, umu, umu0);
+                    let mut d = if folded {
+                        0.0
+                    } else {
+                        correction::single_scatter(&self.phasa, &self.taucp, q, t, umu, umu0)
+                    };
                     if aureole {
                         d -= correction::ims(
                             &self.layers,

@@ -460,3 +460,45 @@ fn intensity_correction_keys_are_honoured() {
         }
     }
 }
+
+#[test]
+fn azimuth_averaged_radiance_is_the_mean_of_the_full_field() {
+    // off the nadir/zenith the averaged mode sums the moment series of P_k(μ) P_k(-μ0) (closed-form
+    // phase functions do not apply); the full field averaged over a fine uniform azimuth grid must
+    // agree, for a converged-HG layer, an explicit-moment layer and an unconverged HG (nmom cut)
+    let chi: Vec<f64> = (0..=40).map(|k| 0.6f64.powi(k)).collect();
+    for (nmom, phase) in [
+        (None, hg(0.7)),
+        (None, PhaseFunction::Moments(chi.clone())),
+        (Some(12), hg(0.9)),
+    ] {
+        let mut p = problem(
+            vec![
+                layer(0.1, 1.0, PhaseFunction::Rayleigh),
+                layer(0.4, 0.95, phase),
+            ],
+            8,
+            0.7,
+            0.1,
+        );
+        p.nmom = nmom;
+        // no direction within the 10° aureole (the IMS is applied only with the azimuth)
+        p.umu = vec![-0.5, -0.3, 0.4, 1.0];
+        p.phi_deg = (0..720).map(|j| j as f64 * 0.5).collect();
+        let full = solve(&p).unwrap();
+        p.mode = OutputMode::FluxesAndAzimuthAveraged;
+        p.phi_deg = vec![0.0];
+        let avg = solve(&p).unwrap();
+        for iu in 0..p.umu.len() {
+            for l in 0..3 {
+                let mean: f64 = full.uu[iu][l].iter().sum::<f64>() / 720.0;
+                let a = avg.uu[iu][l][0];
+                assert!(
+                    (mean - a).abs() < 1e-9 * mean.abs().max(1e-3),
+                    "nmom={nmom:?} umu={} level {l}: mean {mean} vs averaged {a}",
+                    p.umu[iu]
+                );
+            }
+        }
+    }
+}
