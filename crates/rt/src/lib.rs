@@ -60,28 +60,30 @@
 //! `chimes bench rt` (two-layer aerosol / thin-cloud cases; cdisort 2.1.3 through `nanodisort` timed in
 //! the same run, called with the same outputs as ours — cdisort also solves only `m = 0` for
 //! `umu = [-1, 1]`, and gets its moments precomputed; minimum wall time over repeated solves, which
-//! rejects preemption on the shared 2-core machine). Ratio = cdisort time / chimes-rt time at the same
+//! rejects preemption on the shared 2-core machine; the Python call and timer add ≈ 0.1 µs, 1 % at 4
+//! streams, to cdisort's times). Ratio = cdisort time / chimes-rt time at the same
 //! streams; the errors against the 64-stream reference agree with cdisort's to the printed digits
 //! (same delta-M + TMS/IMS), so the equal-error ratio printed by the bench (cdisort's fastest run that
-//! is at least as accurate as ours) is the same-streams ratio. Three versions (the previous one, then
-//! the TMS at one angle, then this one):
+//! is at least as accurate as ours) is the same-streams ratio. Previous version → this one:
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  | 2.2 / 2.2 → 3.9 / 4.1 | 2.2 / 2.1 → 3.8 / 3.8 |
-//! | 8  | 2.2 / 2.2 → 3.0 / 3.0 | 2.1 / 2.0 → 2.7 / 2.8 |
-//! | 16 | 2.2 / 2.2 → 2.8 / 2.7 | 1.8 / 1.8 → 2.1 / 2.1 |
-//! | 32 | 2.4 / 2.4 → 3.2 / 3.1 | 1.7 / 1.6 → 2.2 / 2.2 |
+//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 | 2.2 / 2.1 → 3.9 / 3.9 |
+//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 | 2.1 / 2.0 → 2.8 / 2.9 |
+//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 | 1.8 / 1.8 → 2.3 / 2.2 |
+//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 | 1.7 / 1.6 → 2.2 / 2.3 |
 //!
-//! Own time per solve, fluxes + nadir: 4.2 → 2.4 µs (4 streams), 18.7 → 14.9 µs (16), 67 → 50 µs
+//! Own time per solve, fluxes + nadir: 4.2 → 2.2 µs (4 streams), 18.7 → 14.5 µs (16), 67 → 50 µs
 //! (32); full field at 32 streams 2.0 → 1.5 ms. Instruction counts (callgrind, `examples/rt_loop`,
-//! aerosol case, per solve, fluxes + nadir, before → TMS at one angle → now): 4 streams 54.5k → 42.9k
-//! → 39.1k, 8: 102k → 91k → 84k, 16: 276k → 264k → 230k, 32: 1.06M → 1.05M → 0.79M; full field at
-//! 32 streams 30.9M → 23.8M. The 5× goal for fluxes + nadir is **not reached** (3–4×): at 32 streams
-//! what remains is the eigen-solver of the two layers (≈ 21 %), the boundary sweep (≈ 32 %, two
-//! `nn × nn` and one `2nn × 2nn` pivoted LU with `nn + 1` right-hand sides) and the rest of the
-//! eigen-solution (≈ 22 %); at 4 streams it is spread over bookkeeping of tiny matrices,
-//! exponentials and the single-scattering integrals, none above 15 %.
+//! aerosol case, per solve, fluxes + nadir): 4 streams 54.5k → 36.7k, 8: 102k → 82k, 16: 276k →
+//! 226k, 32: 1.06M → 0.78M; full field 4 streams 747k → 574k, 32 streams 30.9M → 23.2M. The wall
+//! time fell more than the instruction count at few streams (the 257-term Legendre recurrences of
+//! the TMS, a serial dependency chain, are gone for Henyey–Greenstein layers). The 5× goal for
+//! fluxes + nadir is **not reached** (2.8–4.5×): at 32 streams what remains is the eigen-solver of
+//! the two layers (≈ 21 %), the boundary sweep (≈ 32 %, two `nn × nn` and one `2nn × 2nn` pivoted
+//! LU with `nn + 1` right-hand sides) and the rest of the eigen-solution (≈ 20 %); at 4 streams it
+//! is spread over the bookkeeping of tiny matrices, exponentials and the source integrals, none
+//! above 15 %.
 //!
 //! Numerical safeguards: conservative scattering uses the exact linear-in-τ pair (no dithering of the
 //! albedo) whenever `ω' = 1` or the smallest `k²` is at the eigen-solver's round-off level; the beam
