@@ -199,38 +199,8 @@ pub fn s11(x: f64, m: Complex<f64>, mus: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Gauss–Legendre nodes and weights on [−1, 1] (Newton iteration on P_n).
-pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut x = vec![0.0; n];
-    let mut w = vec![0.0; n];
-    for i in 0..n {
-        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            let dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
-            let dz = p1 / dp;
-            z -= dz;
-            if dz.abs() < 1e-15 {
-                let (mut q0, mut q1) = (1.0, z);
-                for k in 2..=n {
-                    let q2 = ((2 * k - 1) as f64 * z * q1 - (k - 1) as f64 * q0) / k as f64;
-                    q0 = q1;
-                    q1 = q2;
-                }
-                let dq = n as f64 * (z * q1 - q0) / (z * z - 1.0);
-                w[i] = 2.0 / ((1.0 - z * z) * dq * dq);
-                break;
-            }
-        }
-        x[i] = z;
-    }
-    (x, w)
-}
+/// Gauss–Legendre nodes and weights on [−1, 1] (the discrete-ordinate solver's, nodes ascending).
+pub use chimes_rt::quadrature::gauss_legendre;
 
 /// Size-averaged optics plus the scattering-weighted S11/k² (µm² sr⁻¹ per particle) at `mus`.
 /// Above `x_cap` the phase-function shape of a sphere of size parameter `x_cap` is used (the large-particle
@@ -289,24 +259,51 @@ pub fn legendre_moments(
     csca: f64,
     nmom: usize,
 ) -> Vec<f64> {
+    // ½ w P(μ) per node; the recurrence P_k = ((2k−1) μ P_{k−1} − (k−1) P_{k−2})/k runs over all nodes
+    // at once for each k (independent lanes instead of one dependent chain per node)
+    let n = s11_over_k2.len().min(mus.len()).min(wts.len());
+    let q: Vec<f64> = (0..n)
+        .map(|i| 0.5 * wts[i] * 4.0 * PI * s11_over_k2[i] / csca)
+        .collect();
+    let mus = &mus[..n];
     let mut chi = vec![0.0; nmom + 1];
-    for ((&v, &mu), &w) in s11_over_k2.iter().zip(mus).zip(wts) {
-        let p = 4.0 * PI * v / csca;
-        let (mut p0, mut p1) = (1.0, mu);
-        chi[0] += 0.5 * w * p;
-        if nmom >= 1 {
-            chi[1] += 0.5 * w * p * mu;
+    let mut p0 = vec![1.0; n];
+    let mut p1 = mus.to_vec();
+    chi[0] = dot(&q, &p0);
+    if nmom >= 1 {
+        chi[1] = dot(&q, &p1);
+    }
+    for (k, c) in chi.iter_mut().enumerate().skip(2) {
+        let a = (2 * k - 1) as f64 / k as f64;
+        let b = (k - 1) as f64 / k as f64;
+        for ((x0, x1), &mu) in p0.iter_mut().zip(p1.iter_mut()).zip(mus) {
+            let p2 = a * mu * *x1 - b * *x0;
+            *x0 = *x1;
+            *x1 = p2;
         }
-        for (k, c) in chi.iter_mut().enumerate().skip(2) {
-            let p2 = ((2 * k - 1) as f64 * mu * p1 - (k - 1) as f64 * p0) / k as f64;
-            *c += 0.5 * w * p * p2;
-            p0 = p1;
-            p1 = p2;
-        }
+        *c = dot(&q, &p1);
     }
     let deficit = (1.0 - chi[0]).max(0.0);
     let norm = chi[0] + deficit;
     chi.iter().map(|c| (c + deficit) / norm).collect()
+}
+
+/// Σ a_i b_i with four interleaved partial sums.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for j in 0..4 {
+            s[j] += x[j] * y[j];
+        }
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
 #[cfg(test)]
