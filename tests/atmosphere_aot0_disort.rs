@@ -9,10 +9,10 @@
 //!
 //! chimes uses its own Rayleigh optical depth (Bodhaine et al. 1999), 6S and DISORT 6S's; the test prints
 //! the optical-depth difference beside the reflectance difference. Run with --nocapture for the table.
+use chimes::atmosphere::AtmosphereModel;
 use chimes::atmosphere::config::{AerosolModel, AtmosphereConfig};
 use chimes::atmosphere::csv_table::Table;
 use chimes::atmosphere::profiles::ProfileKind;
-use chimes::atmosphere::AtmosphereModel;
 
 const DISORT: &str = include_str!("data/disort_plane_rayleigh_selene.csv");
 const JUMP: &str = include_str!("data/sixs_plane_aot0_jump.csv");
@@ -53,7 +53,10 @@ fn aircraft_rayleigh_path_reflectance_vs_disort() {
         assert_eq!(wl, j.column("wavelength_nm", Some(atm)).unwrap());
         // DISORT converged in streams: 16 vs 32 within 0.2 %
         for (a, b) in rho_d.iter().zip(&rho_d16) {
-            assert!((a / b - 1.0).abs() < 2e-3, "DISORT stream convergence {a} {b}");
+            assert!(
+                (a / b - 1.0).abs() < 2e-3,
+                "DISORT stream convergence {a} {b}"
+            );
         }
         let mut cfg = AtmosphereConfig::selene();
         cfg.cloud = None;
@@ -92,7 +95,10 @@ fn aircraft_rayleigh_path_reflectance_vs_disort() {
             row(&mut et)
         );
         // 6S without aerosol agrees with DISORT (scalar vs 6S's vector RT and 6S's 5-decimal print)
-        assert!(median(&mut e0).abs() < 0.02 && max_abs(&e0) < 0.035, "6S AOT 0: {e0:?}");
+        assert!(
+            median(&mut e0).abs() < 0.02 && max_abs(&e0) < 0.035,
+            "6S AOT 0: {e0:?}"
+        );
         // 6S with AOT 0.001 is 5-9 % above both: the jump is 6S's aerosol (aircraft) branch
         assert!(median(&mut e1) > 0.04, "6S AOT 0.001: {e1:?}");
         assert!(ec.len() > 60, "too few gas-free rows: {}", ec.len());
