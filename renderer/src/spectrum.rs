@@ -19,6 +19,17 @@ dispatch!(add_reflected, add_reflected_generic, ["avx2"],
         w: f64
     )
 );
+dispatch!(add_reflected_pair, add_reflected_pair_generic, ["avx2"],
+    (
+        acc: &mut [f64],
+        throughput: Option<&[f64]>,
+        rho: &[f64],
+        a: LobeWeights,
+        ea: &[f64],
+        b: LobeWeights,
+        eb: &[f64]
+    )
+);
 dispatch!(update_throughput, update_throughput_generic, ["avx2"],
     (t: &mut [f64], first: bool, rho: &[f64], lobe: LobeWeights)
 );
@@ -138,6 +149,35 @@ fn add_reflected_generic(
     }
 }
 
+/// `acc[b] += T[b] · ((a_d ρ[b] + a_s) ea[b] + (b_d ρ[b] + b_s) eb[b])`, with T = 1 when `throughput` is
+/// `None`: two emitters seen from one vertex in one pass over the bands.
+#[inline(always)]
+fn add_reflected_pair_generic(
+    acc: &mut [f64],
+    throughput: Option<&[f64]>,
+    rho: &[f64],
+    a: LobeWeights,
+    ea: &[f64],
+    b: LobeWeights,
+    eb: &[f64],
+) {
+    let term = |r: f64, x: f64, y: f64| {
+        (a.diffuse * r + a.specular) * x + (b.diffuse * r + b.specular) * y
+    };
+    match throughput {
+        None => {
+            for (((s, &r), &x), &y) in acc.iter_mut().zip(rho).zip(ea).zip(eb) {
+                *s += term(r, x, y);
+            }
+        }
+        Some(t) => {
+            for ((((s, &r), &x), &y), &tt) in acc.iter_mut().zip(rho).zip(ea).zip(eb).zip(t) {
+                *s += tt * term(r, x, y);
+            }
+        }
+    }
+}
+
 /// `T[b] ← T[b] · (d ρ[b] + s)`, starting from T = 1 when `first` is true.
 #[inline(always)]
 fn update_throughput_generic(t: &mut [f64], first: bool, rho: &[f64], lobe: LobeWeights) {
@@ -174,6 +214,36 @@ mod tests {
         );
         assert!((acc[0] - (1.0 + 2.0 * 2.0 * (0.5 * 0.2 + 0.1) * 10.0)).abs() < 1e-12);
         assert!((acc[1] - (2.0 + 2.0 * 3.0 * (0.5 * 0.4 + 0.1) * 20.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn reflected_pair_matches_two_single_passes() {
+        let (rho, ea, eb, t) = (
+            [0.2, 0.4, 0.7],
+            [10.0, 20.0, 5.0],
+            [1.0, 3.0, 9.0],
+            [2.0, 0.5, 1.5],
+        );
+        let (a, b) = (
+            LobeWeights {
+                diffuse: 0.5,
+                specular: 0.1,
+            },
+            LobeWeights {
+                diffuse: 0.25,
+                specular: 0.3,
+            },
+        );
+        for throughput in [None, Some(&t[..])] {
+            let mut want = vec![1.0, 2.0, 3.0];
+            add_reflected(&mut want, throughput, &rho, a, &ea, 1.0);
+            add_reflected(&mut want, throughput, &rho, b, &eb, 1.0);
+            let mut got = vec![1.0, 2.0, 3.0];
+            add_reflected_pair(&mut got, throughput, &rho, a, &ea, b, &eb);
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() < 1e-12 * w.abs(), "{g} vs {w}");
+            }
+        }
     }
 }
 
