@@ -32,7 +32,7 @@ fn scenario(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(src.join("fit.toml"))
         .unwrap()
         .replace(
-            "lut_nodes = 17",
+            "lut_tolerance = 2e-4",
             "lut_nodes = 5\nlut_test_points = 4\ncache_dir = \"cache\"",
         )
         + EXTRA;
@@ -59,6 +59,12 @@ fn mcmc_outputs_and_resume() {
     ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("Run at least"), "{stderr}");
+    // --quiet: warnings on stderr only, no summary table
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     for f in [
         "chain.npy",
         "log_prob.npy",
