@@ -9,6 +9,16 @@ import math
 
 MU_S = math.cos(math.radians(37.5))
 
+# The same geometry as a chimes `[geometry]` section (12 August = day 224), for the configs the tests write.
+GEOMETRY_TOML = """[geometry]
+solar_zenith_deg = 37.5
+solar_azimuth_deg = 199.88
+view_zenith_deg = 0.0
+sensor_altitude_km = 0.944
+ground_altitude_km = 0.0
+day_of_year = 224
+"""
+
 
 def run_selene(atmos_profile, aot550, rho, wavelength_nm, wrapper=None):
     """Run 6S once and return its outputs. `atmos_profile` is a Py6S AtmosProfile object; `aot550` None means

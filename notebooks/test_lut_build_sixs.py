@@ -11,20 +11,14 @@ import sys
 from pathlib import Path
 
 import pytest
+from sixs_selene import GEOMETRY_TOML
 
 ROOT = Path(__file__).resolve().parent.parent
 CHIMES = ROOT / "target" / "release" / "chimes"
 WAVELENGTHS_NM = [550.0, 865.0]
 AOT_NODES = [0.1, 0.3]
 
-CONFIG = f"""[geometry]
-solar_zenith_deg = 37.5
-solar_azimuth_deg = 199.88
-view_zenith_deg = 0.0
-sensor_altitude_km = 0.944
-ground_altitude_km = 0.0
-day_of_year = 224
-
+CONFIG = f"""{GEOMETRY_TOML}
 [atmosphere]
 profile = "midlatitude_summer"
 

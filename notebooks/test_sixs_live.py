@@ -21,6 +21,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from sixs_selene import GEOMETRY_TOML
 
 ROOT = Path(__file__).resolve().parent.parent
 CHIMES = ROOT / "target" / "release" / "chimes"
@@ -82,14 +83,7 @@ def run_chimes(tmp_path, profile, h2o, o3, aot):
         pytest.skip(f"{CHIMES} not built (cargo build --release)")
     cfg = tmp_path / "atm.toml"
     cfg.write_text(
-        f"""[geometry]
-solar_zenith_deg = 37.5
-solar_azimuth_deg = 199.88
-view_zenith_deg = 0.0
-sensor_altitude_km = 0.944
-ground_altitude_km = 0.0
-day_of_year = 224
-
+        f"""{GEOMETRY_TOML}
 [atmosphere]
 profile = "{profile}"
 water_vapour_g_cm2 = {h2o}

@@ -6,19 +6,9 @@ mod fit_common;
 use chimes::fit::scenario::{Scenario, ScenarioFile, ScenarioOptions};
 use chimes::fit::standin::StandInAtmosphere;
 use chimes::fit::{Method, SolverConfig, run_fit};
-use chimes::lut::{Axis, Lut, LutProvenance, LutSource, format};
+use chimes::lut::{Lut, LutProvenance, LutSource, format};
 use chimes::sources::AtmosphereSource;
 use fit_common::*;
-
-fn axis(name: &str, lo: f64, hi: f64, n: usize) -> Axis {
-    Axis {
-        name: name.into(),
-        unit: "1".into(),
-        values: (0..n)
-            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-            .collect(),
-    }
-}
 
 #[test]
 fn fit_on_an_exported_and_reimported_atmosphere_finds_the_same_optimum() {

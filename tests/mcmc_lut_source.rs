@@ -5,19 +5,9 @@
 mod cli_common;
 mod fit_common;
 use chimes::fit::standin::StandInAtmosphere;
-use chimes::lut::{Axis, Lut, LutProvenance, format};
+use chimes::lut::{Lut, LutProvenance, format};
 use cli_common::chimes_ok;
 use fit_common::*;
-
-fn axis(name: &str, lo: f64, hi: f64, n: usize) -> Axis {
-    Axis {
-        name: name.into(),
-        unit: "1".into(),
-        values: (0..n)
-            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-            .collect(),
-    }
-}
 
 fn summary(dir: &std::path::Path) -> Vec<(String, f64, f64)> {
     let v: serde_json::Value =

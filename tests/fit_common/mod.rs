@@ -95,3 +95,14 @@ pub fn cw_aot_scenario(dir: &Path, truth: [f64; 2]) -> PathBuf {
     .unwrap();
     path
 }
+
+/// A LUT axis of `n` evenly spaced nodes from `lo` to `hi` (unit "1").
+pub fn axis(name: &str, lo: f64, hi: f64, n: usize) -> chimes::lut::Axis {
+    chimes::lut::Axis {
+        name: name.into(),
+        unit: "1".into(),
+        values: (0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect(),
+    }
+}
