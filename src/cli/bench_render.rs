@@ -337,6 +337,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Print one row of the peer table and return (samples per wall-second, samples per CPU-second).
+fn peer_row(
+    renderer: &str,
+    threads: usize,
+    samples: u64,
+    wall_s: f64,
+    cpu_s: f64,
+    peak_rss_mb: f64,
+) -> (f64, f64) {
+    let rate = (samples as f64 / wall_s, samples as f64 / cpu_s.max(1e-9));
+    println!(
+        "| {renderer} | {threads} | {wall_s:.2} | {cpu_s:.2} | {:.0} | {:.0} | {peak_rss_mb:.0} |",
+        rate.0, rate.1
+    );
+    rate
+}
+
 /// What the Mitsuba driver prints (one JSON line).
 #[derive(serde::Deserialize)]
 struct PeerTiming {
@@ -396,18 +413,7 @@ fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for &n in threads {
         let c = time_render(&scene, &s, n)?;
-        let c_rate = (
-            c.samples as f64 / c.wall_s,
-            c.samples as f64 / c.cpu_s.max(1e-9),
-        );
-        println!(
-            "| chimes | {n} | {:.2} | {:.2} | {:.0} | {:.0} | {:.0} |",
-            c.wall_s,
-            c.cpu_s,
-            c_rate.0,
-            c_rate.1,
-            peak_rss_mb()
-        );
+        let c_rate = peer_row("chimes", n, c.samples, c.wall_s, c.cpu_s, peak_rss_mb());
         let out = std::process::Command::new(&args.python)
             .arg(&args.peer_driver)
             .args(["--positions", &pos_path.to_string_lossy()])
@@ -448,20 +454,13 @@ fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
                 break;
             }
         };
-        let p_rate = (
-            peer.samples as f64 / peer.wall_s,
-            peer.samples as f64 / peer.cpu_s.max(1e-9),
-        );
-        println!(
-            "| Mitsuba {} ({} triangles) | {} | {:.2} | {:.2} | {:.0} | {:.0} | {:.0} |",
-            peer.mitsuba,
-            peer.triangles,
+        let p_rate = peer_row(
+            &format!("Mitsuba {} ({} triangles)", peer.mitsuba, peer.triangles),
             peer.threads,
+            peer.samples,
             peer.wall_s,
             peer.cpu_s,
-            p_rate.0,
-            p_rate.1,
-            peer.peak_rss_mb
+            peer.peak_rss_mb,
         );
         rows.push((n, c_rate.1 / p_rate.1, c_rate.0 / p_rate.0));
     }
