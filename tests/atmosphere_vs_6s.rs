@@ -11,7 +11,7 @@ const SIXS: &str = include_str!("data/sixs_main_tables.csv");
 const CASES: &str = include_str!("data/cases.csv");
 /// 6S's aircraft-level path reflectance at AOT → 0 (tests/data/scripts/sixs_plane_aot0_jump.py, live 6S).
 const JUMP: &str = include_str!("data/sixs_plane_aot0_jump.csv");
-/// 6S white-panel radiance every 1 nm in 10-nm windows inside absorption bands, MLS AOT 0.2
+/// 6S white-panel radiance every 0.5 nm in 10-nm windows inside absorption bands, MLS AOT 0.2
 /// (tests/data/scripts/sixs_inband_10nm.py, live 6S).
 const INBAND: &str = include_str!("data/sixs_inband_10nm_mls_aot0p2.csv");
 
@@ -146,7 +146,7 @@ impl Stat {
 
 /// Issue 4's in-band comparison: 10-nm means of the white-panel radiance inside absorption bands (6S two-way
 /// gas transmittance 0.3–0.9 at the window centre), ours from the 1-nm grid (bins covering the window), 6S's
-/// from ten 1-nm-spaced runs (each a 10 cm⁻¹ band-model value), on 6S's solar spectrum.
+/// the trapezoid mean of 21 runs 0.5 nm apart (each a 10 cm⁻¹ band-model value), on 6S's solar spectrum.
 fn inband_10nm(spec: &AtmosphereSpectrum, st: &mut Stat) {
     let t = Table::parse("sixs_inband_10nm_mls_aot0p2.csv", INBAND).unwrap();
     let (cc, cw, ce, cl) = (
@@ -158,9 +158,17 @@ fn inband_10nm(spec: &AtmosphereSpectrum, st: &mut Stat) {
     let mut centres: Vec<f64> = t.rows.iter().map(|r| r[cc]).collect();
     centres.dedup();
     for c0 in centres {
-        let rows: Vec<&Vec<f64>> = t.rows.iter().filter(|r| r[cc] == c0).collect();
+        let mut rows: Vec<&Vec<f64>> = t.rows.iter().filter(|r| r[cc] == c0).collect();
+        rows.sort_by(|a, b| a[cw].total_cmp(&b[cw]));
+        // trapezoid mean of 6S's samples (every 0.5 nm over [c0 - 5, c0 + 5])
         let ok: Vec<&&Vec<f64>> = rows.iter().filter(|r| r[cl].is_finite()).collect();
-        let l6 = ok.iter().map(|r| r[cl]).sum::<f64>() / ok.len() as f64;
+        let (mut s6, mut w6s) = (0.0, 0.0);
+        for p in ok.windows(2) {
+            let dx = p[1][cw] - p[0][cw];
+            s6 += 0.5 * dx * (p[0][cl] + p[1][cl]);
+            w6s += dx;
+        }
+        let l6 = s6 / w6s;
         let e6: Vec<f64> = rows.iter().map(|r| r[ce]).collect();
         let w6: Vec<f64> = rows.iter().map(|r| r[cw]).collect();
         // our 1-nm bins c0-5 … c0+5 (half weight at the ends) cover [c0-5, c0+5]
@@ -402,7 +410,7 @@ fn embedded_atmosphere_vs_6s() {
     // Issue 4 targets. The 95th percentile is asserted at the target where it is met; the maxima sit at band
     // edges where 6S's single 10 cm⁻¹ samples and our 2.5 nm cells differ (1710 nm) and are asserted at the
     // measured level, so a regression fails. NOT MET items are stated.
-    // White panel, 6S Tg > 0.97 (±10 nm): target 2 % / 4 % — p95 1.9 % / 2.0 %, max 6.7 % / 7.0 % (1710 nm).
+    // White panel, 6S Tg > 0.97 (±10 nm): target 2 % / 4 % — p95 1.9 % / 2.0 %, max 6.3 % / 6.6 % (1710 nm).
     assert!(
         st[21].p95() < 0.02 && st[21].max < 0.075,
         "white, AOT <= 0.4: p95 {} max {}",
@@ -423,7 +431,7 @@ fn embedded_atmosphere_vs_6s() {
         st[22].p95(),
         st[24].p95()
     );
-    // 6S Tg > 0.9 (±10 nm): white p95 1.95 %, black p95 3.0 %.
+    // 6S Tg > 0.9 (±10 nm): white p95 1.996 %, black p95 2.9 %.
     assert!(
         st[0].p95() < 0.02 && st[1].p95() < 0.031,
         "Tg > 0.9: {} {}",
@@ -441,14 +449,14 @@ fn embedded_atmosphere_vs_6s() {
         );
     }
     assert!(st[13].max < 0.03 && st[14].max < 0.001, "optical depths");
-    // Path radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹: NOT MET for 5.6 % of the rows (113 of 2002: blue at
+    // Path radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹: NOT MET for 5.7 % of the rows against raw 6S (115 of 2002: blue at
     // AOT <= 0.2, −5 to −9 %).
     assert!(
         (path_fail as f64) < 0.06 * path_n as f64,
         "path radiance: {path_fail} of {path_n} outside"
     );
     // Against 6S with its AOT → 0 jump removed (see sixs_aot0_jump_w_m2_sr_um): the issue-4 targets hold.
-    // Black panel p95 1.99 % (AOT <= 0.4, target 2 %) and 2.5 % (AOT 0.8, target 4 %); path radiance within
+    // Black panel p95 1.998 % (AOT <= 0.4, target 2 %) and 2.5 % (AOT 0.8, target 4 %); path radiance within
     // 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹ on every row.
     assert!(
         st[26].p95() < 0.02 && st[27].p95() < 0.04 && st[28].p95() < 0.02,
@@ -461,11 +469,17 @@ fn embedded_atmosphere_vs_6s() {
         path_fail_jump, 0,
         "path radiance outside target (jump removed)"
     );
-    // In-band, issue 4's measure: 10-nm means of the white radiance where 6S Tg 0.3–0.9: mean 2.5 %, p95 7.9 %,
-    // max 8.8 % (2010 nm CO2) — target 5 % met on average and in 55 of 66 windows, NOT MET at the p95.
+    // In-band, issue 4's measure: 10-nm means of the white radiance where 6S Tg 0.3–0.9 (6S: 21 samples 0.5 nm
+    // apart): mean 2.0 %, p95 4.8 %, max 8.9 % (2460 nm) — target 5 % met in 63 of 66 windows (NOT MET at
+    // 2430 / 2440 / 2460 nm: +6.7 / −6.0 / +8.9 %, H2O + CH4 at the end of the range).
+    let within = st[29].all.iter().filter(|e| **e < 0.05).count();
     assert!(
-        st[29].n == 66 && st[29].mean() < 0.03 && st[29].p95() < 0.085 && st[29].max < 0.09,
-        "in-band 10 nm: mean {} p95 {} max {}",
+        st[29].n == 66
+            && within >= 63
+            && st[29].mean() < 0.025
+            && st[29].p95() < 0.05
+            && st[29].max < 0.09,
+        "in-band 10 nm: {within} within 5 %, mean {} p95 {} max {}",
         st[29].mean(),
         st[29].p95(),
         st[29].max
