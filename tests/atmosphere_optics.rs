@@ -166,7 +166,7 @@ fn gas_band_model_vs_6s_vertical() {
     // mean |dT| 0.002-0.009 per atmosphere; worst 0.087 (deep H2O and H2O + CH4 cells: one (B0, c) per gas and
     // 2.5 nm cell cannot follow 6S's curve of growth from 0.4 to 8 g cm-2 exactly, and 6S multiplies band
     // values while we correlate the gases sample by sample)
-    assert!(worst < 0.09, "{worst}");
+    assert!(worst < 0.07, "{worst}");
 }
 
 /// The aerosol phase function used by the solver (Legendre series of the 6S model, 1000 moments) against

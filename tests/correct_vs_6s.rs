@@ -122,7 +122,7 @@ fn sixs_panel_radiances_are_corrected_to_the_6s_ground_reflectance() {
     // 0.96 at ±10 nm), while the embedded gas model is calibrated to 6S's band means sampled every 0.5 nm
     // (docs/atmosphere.md, gas band model), so a single-sample band differs by ~2 %.
     assert!(
-        worst_w < 0.025,
+        worst_w < 0.02,
         "white panel off by {:.2} %",
         100.0 * worst_w
     );
