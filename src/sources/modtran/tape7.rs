@@ -196,6 +196,11 @@ fn card1_line(iemsct: u8, albedo: f64) -> String {
 
 /// Write `t` as a tape7 of an IEMSCT = 2 run over a homogeneous Lambertian ground of albedo `rho`
 /// (wavenumber axis, W cm⁻² sr⁻¹ / cm⁻¹, or nm axis in µW cm⁻² sr⁻¹ nm⁻¹).
+///
+/// Columns the embedded model does not compute are written as zero, not estimated: the thermal ones
+/// (no emission below 2.5 µm is modelled), `SING_SCAT` (the path radiance `SOL_SCAT` is not split into
+/// orders of scattering), `REF_SOL`, `SOL@OBS`, `DIR_EM`, `BBODY_T[K]`. The reader takes columns by name
+/// and needs none of them.
 pub fn write_radiance(t: &Terms, rho: f64, axis: SpectralAxis) -> String {
     let unit = ModtranUnit::default_for(axis);
     let mut o = String::new();
@@ -241,7 +246,7 @@ pub fn write_radiance(t: &Terms, rho: f64, axis: SpectralAxis) -> String {
             e(0.0),
             e(0.0),
             e(lp),
-            e(0.6 * lp),
+            e(0.0),
             e(a * m),
             e(ad * m),
             e(total),
