@@ -131,6 +131,9 @@ pub fn read(path: &Path) -> Result<Chn> {
 }
 
 /// Write `t` as the `.chn` of an albedo-0 run, one channel per wavelength of equivalent width `eqw_nm`.
+/// The embedded model does not split the path radiance into orders of scattering: all of it goes in
+/// "path multiple scat solar" and "path single scat solar" is 0, so their sum is the path radiance; the
+/// thermal columns are 0 (no emission is modelled below 2.5 µm).
 pub fn write(t: &Terms, eqw_nm: f64) -> String {
     let mut o = String::new();
     let _ = writeln!(
@@ -161,8 +164,8 @@ pub fn write(t: &Terms, eqw_nm: f64) -> String {
             0.0,
             0.0,
             0.0,
-            0.7 * lp * g,
-            0.3 * lp * g,
+            lp * g,
+            0.0,
             0.0,
             0.0,
             mu_e0_pi * g,
