@@ -63,7 +63,9 @@ fn aircraft_jump_is_an_8_km_rayleigh_scale_height() {
     let mut atmospheres: Vec<&str> = depth.iter().map(|f| f[0]).collect();
     atmospheres.dedup();
     assert_eq!(atmospheres.len(), 4);
-    println!("atmosphere  median jump / rho_R (6S, 400-600 nm)  predicted (8-km Rayleigh below plane)");
+    println!(
+        "atmosphere  median jump / rho_R (6S, 400-600 nm)  predicted (8-km Rayleigh below plane)"
+    );
     let mut medians = vec![];
     for a in &atmospheres {
         let mut measured = vec![];
