@@ -111,8 +111,7 @@ fn rayleigh_matches_bodhaine() {
 }
 
 /// The gas band model reproduces 6S's vertical one-way transmittance of the whole column (sea level) for the
-/// six 6S atmospheres, averaged over 10 nm (the fit's target is 6S along 42 slant paths, among them the
-/// vertical MLS, tropical and subarctic-winter columns; US62 at 1.424 g cm-2 and its vertical path are not in it).
+/// six 6S atmospheres (its calibration target, so this checks the fit and its use), averaged over 10 nm.
 #[test]
 fn gas_band_model_vs_6s_vertical() {
     let t = Table::parse(
@@ -163,9 +162,8 @@ fn gas_band_model_vs_6s_vertical() {
         assert!(sum / (centers.len() as f64) < 0.01, "{name}");
     }
     println!("worst 10-nm |dT| = {worst:.4}");
-    // mean |dT| 0.002-0.009 per atmosphere; worst 0.087 (deep H2O and H2O + CH4 cells: one (B0, c) per gas and
-    // 2.5 nm cell cannot follow 6S's curve of growth from 0.4 to 8 g cm-2 exactly, and 6S multiplies band
-    // values while we correlate the gases sample by sample)
+    // worst: 1800 nm H2O (curve of growth not fully Malkmus-shaped) and 2290 nm, where CH4 and H2O overlap and
+    // 6S multiplies band means while we correlate the gases sample by sample
     assert!(worst < 0.07, "{worst}");
 }
 

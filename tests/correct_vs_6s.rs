@@ -118,9 +118,6 @@ fn sixs_panel_radiances_are_corrected_to_the_6s_ground_reflectance() {
         100.0 * worst_w,
         worst_b
     );
-    // 2.5 % (worst 2.1 % at 2200 nm): there 6S's single sample is a band value (two-way Tg 0.81 against 0.93 /
-    // 0.96 at ±10 nm), while the embedded gas model is calibrated to 6S's band means sampled every 0.5 nm
-    // (docs/atmosphere.md, gas band model), so a single-sample band differs by ~2 %.
     assert!(
         worst_w < 0.02,
         "white panel off by {:.2} %",
