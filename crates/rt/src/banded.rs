@@ -8,6 +8,8 @@
 //! Storage is by column: element `(i, j)` of the matrix lives at `abd[j * lda + (ml + mu + i - j)]`,
 //! `lda = 2 ml + mu + 1`; the top `ml` rows of each column hold the fill-in from row interchanges.
 
+use crate::dense::Dim;
+
 /// A square banded matrix with `ml` sub- and `mu` super-diagonals, reusable between solves.
 #[derive(Debug, Clone, Default)]
 pub struct BandMatrix {
@@ -174,7 +176,14 @@ impl BandMatrix {
     /// Dense row-major LU with partial pivoting (rows swapped in place, multipliers below the diagonal).
     #[inline(always)]
     fn factor_dense(&mut self) -> Result<(), Singular> {
-        let n = self.n;
+        self.factor_dense_sized(self.n)
+    }
+
+    /// [`factor`](Self::factor) of a dense matrix of size `n` (`== self.n`, see [`Dim`]).
+    #[inline(always)]
+    pub fn factor_dense_sized<D: Dim>(&mut self, n: D) -> Result<(), Singular> {
+        debug_assert!(self.dense && n.get() == self.n);
+        let n = n.get();
         let a = &mut self.abd[..n * n];
         let mut info = None;
         for k in 0..n {
@@ -222,8 +231,14 @@ impl BandMatrix {
     /// right-hand sides.
     #[inline(always)]
     pub fn solve_many(&self, b: &mut [f64], nrhs: usize) {
-        debug_assert!(self.dense);
-        let n = self.n;
+        self.solve_many_sized(b, self.n, nrhs)
+    }
+
+    /// [`solve_many`](Self::solve_many) with the sizes as [`Dim`] (`n == self.n`).
+    #[inline(always)]
+    pub fn solve_many_sized<D: Dim, W: Dim>(&self, b: &mut [f64], n: D, nrhs: W) {
+        debug_assert!(self.dense && n.get() == self.n);
+        let (n, nrhs) = (n.get(), nrhs.get());
         let a = &self.abd;
         for k in 0..n {
             let p = self.ipvt[k];
@@ -262,7 +277,14 @@ impl BandMatrix {
 
     #[inline(always)]
     fn solve_dense(&self, b: &mut [f64]) {
-        let n = self.n;
+        self.solve_dense_sized(b, self.n)
+    }
+
+    /// [`solve`](Self::solve) of a dense factorisation of size `n` (`== self.n`, see [`Dim`]).
+    #[inline(always)]
+    pub fn solve_dense_sized<D: Dim>(&self, b: &mut [f64], n: D) {
+        debug_assert!(self.dense && n.get() == self.n);
+        let n = n.get();
         let a = &self.abd;
         for k in 0..n {
             b.swap(k, self.ipvt[k]);

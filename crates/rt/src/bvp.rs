@@ -17,7 +17,7 @@
 //! against `≈ 36 nn³` per layer for the band LU with bandwidths `3nn - 1` (LINPACK `gbfa`, DISORT's
 //! choice) and `≈ 43 nn³` for the dense LU of two layers.
 use crate::banded::{BandMatrix, Singular};
-use crate::dense::avx2_dispatch;
+use crate::dense::{Dim, Fixed, avx2_dispatch, with_streams};
 
 /// Work space of the block sweep, reused between modes and solves.
 #[derive(Debug, Clone, Default)]
@@ -70,11 +70,17 @@ const DENSE_MAX: usize = 16;
 impl BlockSweep {
     /// The whole system as one dense matrix (rows: top, interfaces, ground; unknowns `x[2nn·l + col]`).
     #[inline(always)]
-    fn solve_dense(&mut self, sys: &BoundarySystem, x: &mut Vec<f64>) -> Result<(), Singular> {
+    fn solve_dense<D: Dim>(
+        &mut self,
+        sys: &BoundarySystem,
+        x: &mut Vec<f64>,
+        nd: D,
+    ) -> Result<(), Singular> {
         let (nn, nl) = (sys.nn, sys.nl);
         let n2 = 2 * nn;
         let nb = n2 * n2;
-        let n = n2 * nl;
+        let n = nd.get();
+        debug_assert_eq!(n, n2 * nl);
         x.clear();
         x.resize(n, 0.0);
         let a = self.lu.reset_dense(n);
@@ -118,8 +124,8 @@ impl BlockSweep {
             }
             x[r] = sys.b_bottom[i];
         }
-        self.lu.factor()?;
-        self.lu.solve(x);
+        self.lu.factor_dense_sized(nd)?;
+        self.lu.solve_dense_sized(x, nd);
         Ok(())
     }
 
@@ -134,11 +140,32 @@ impl BlockSweep {
 
     #[inline(always)]
     fn solve_impl(&mut self, sys: &BoundarySystem, x: &mut Vec<f64>) -> Result<(), Singular> {
-        if 2 * sys.nn * sys.nl <= DENSE_MAX {
-            return self.solve_dense(sys, x);
+        let n = 2 * sys.nn * sys.nl;
+        if n <= DENSE_MAX {
+            return match n {
+                4 => self.solve_dense(sys, x, Fixed::<4>),
+                8 => self.solve_dense(sys, x, Fixed::<8>),
+                12 => self.solve_dense(sys, x, Fixed::<12>),
+                16 => self.solve_dense(sys, x, Fixed::<16>),
+                n => self.solve_dense(sys, x, n),
+            };
         }
-        let (nn, nl) = (sys.nn, sys.nl);
-        let n2 = 2 * nn;
+        with_streams!(sys.nn, |nn, n2, w| self.solve_sweep(sys, x, nn, n2, w))
+    }
+
+    /// The block sweep with the sizes `nn`, `2nn`, `nn + 1` as [`Dim`].
+    #[inline(always)]
+    fn solve_sweep<N: Dim, N2: Dim, W: Dim>(
+        &mut self,
+        sys: &BoundarySystem,
+        x: &mut Vec<f64>,
+        nn_d: N,
+        n2_d: N2,
+        w_d: W,
+    ) -> Result<(), Singular> {
+        let (nn, nl) = (nn_d.get(), sys.nl);
+        debug_assert_eq!(nn, sys.nn);
+        let n2 = n2_d.get();
         let nb = n2 * n2;
         let q = nn * nn;
         self.rm.resize(nl * q, 0.0);
@@ -156,8 +183,8 @@ impl BlockSweep {
                 a[i * nn..(i + 1) * nn].copy_from_slice(&t0[(nn + i) * n2..(nn + i) * n2 + nn]);
             }
         }
-        self.lu.factor()?;
-        let w = nn + 1;
+        self.lu.factor_dense_sized(nn_d)?;
+        let w = w_d.get();
         self.rhs.resize(nn * w, 0.0);
         for i in 0..nn {
             let row = &mut self.rhs[i * w..(i + 1) * w];
@@ -169,7 +196,7 @@ impl BlockSweep {
             }
             row[nn] = sys.b_top[i];
         }
-        self.lu.solve_many(&mut self.rhs[..nn * w], w);
+        self.lu.solve_many_sized(&mut self.rhs[..nn * w], nn_d, w_d);
         for i in 0..nn {
             let row = &self.rhs[i * w..(i + 1) * w];
             self.rm[i * nn..(i + 1) * nn].copy_from_slice(&row[..nn]);
@@ -195,7 +222,7 @@ impl BlockSweep {
                     }
                 }
             }
-            self.lu.factor()?;
+            self.lu.factor_dense_sized(n2_d)?;
             self.rhs.resize(n2 * w, 0.0);
             let jump = &sys.jump[l * n2..(l + 1) * n2];
             for d in 0..n2 {
@@ -203,7 +230,7 @@ impl BlockSweep {
                 row[..nn].copy_from_slice(&ta[d * n2 + nn..(d + 1) * n2]);
                 row[nn] = jump[d] - dot(&tb[d * n2..d * n2 + nn], vl);
             }
-            self.lu.solve_many(&mut self.rhs[..n2 * w], w);
+            self.lu.solve_many_sized(&mut self.rhs[..n2 * w], n2_d, w_d);
             // rows 0..nn → S_l, s_l; rows nn..2nn → R_{l+1}, r_{l+1}
             for i in 0..nn {
                 let (rs, rr) = (
@@ -244,8 +271,8 @@ impl BlockSweep {
                 xl[nn + i] = b;
             }
         }
-        self.lu.factor()?;
-        self.lu.solve(&mut xl[nn..]);
+        self.lu.factor_dense_sized(nn_d)?;
+        self.lu.solve_dense_sized(&mut xl[nn..], nn_d);
 
         // unwind: x⁺_l = R_l x⁻_l + r_l, x⁻_{l-1} = S_{l-1} x⁻_l + s_{l-1}
         for l in (0..nl).rev() {

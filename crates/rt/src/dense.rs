@@ -36,6 +36,71 @@ pub fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
     }
 }
 
+/// A matrix dimension: a run-time `usize`, or [`Fixed`] when it is known at compile time.
+///
+/// The hot routines take their sizes through this trait and are instantiated for the stream counts
+/// the scenes use (`with_streams!`): with the size a constant, the compiler unrolls the short inner
+/// loops (`nstr/2 ≤ 16` elements) and drops most index arithmetic and bounds checks, which dominate
+/// at these sizes. The operations and their order are the same for every instance, so the results
+/// are identical bit for bit.
+pub trait Dim: Copy {
+    /// The size.
+    fn get(self) -> usize;
+}
+
+impl Dim for usize {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self
+    }
+}
+
+/// A dimension fixed at compile time.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Fixed<const N: usize>;
+
+impl<const N: usize> Dim for Fixed<N> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        N
+    }
+}
+
+/// Runs `$body` with `$nn`, `$n2` and `$w` bound to the dimensions `nn`, `2 nn` and `nn + 1` — as
+/// [`Fixed`] constants for `nn` = 1, 2, 4, 8, 16 (2 to 32 streams), else as run-time `usize`.
+macro_rules! with_streams {
+    ($n:expr, |$nn:ident, $n2:ident, $w:ident| $body:expr) => {{
+        use $crate::dense::Fixed;
+        match $n {
+            1 => {
+                let ($nn, $n2, $w) = (Fixed::<1>, Fixed::<2>, Fixed::<2>);
+                $body
+            }
+            2 => {
+                let ($nn, $n2, $w) = (Fixed::<2>, Fixed::<4>, Fixed::<3>);
+                $body
+            }
+            4 => {
+                let ($nn, $n2, $w) = (Fixed::<4>, Fixed::<8>, Fixed::<5>);
+                $body
+            }
+            8 => {
+                let ($nn, $n2, $w) = (Fixed::<8>, Fixed::<16>, Fixed::<9>);
+                $body
+            }
+            16 => {
+                let ($nn, $n2, $w) = (Fixed::<16>, Fixed::<32>, Fixed::<17>);
+                $body
+            }
+            n => {
+                let ($nn, $n2, $w) = (n, 2 * n, n + 1);
+                $body
+            }
+        }
+    }};
+}
+pub(crate) use with_streams;
+
 /// True if the CPU has AVX2 (the detection is cached by the standard library).
 #[inline]
 pub fn has_avx2() -> bool {
