@@ -69,6 +69,9 @@ impl<const N: usize> Dim for Fixed<N> {
 /// Runs `$body` with `$nn`, `$n2` and `$w` bound to the dimensions `nn`, `2 nn` and `nn + 1` — as
 /// [`Fixed`] constants for `nn` = 1, 2, 4, 8, 16 (2 to 32 streams), else as run-time `usize`.
 macro_rules! with_streams {
+    ($n:expr, |$nn:ident| $body:expr) => {
+        $crate::dense::with_streams!($n, |$nn, _n2, _w| $body)
+    };
     ($n:expr, |$nn:ident, $n2:ident, $w:ident| $body:expr) => {{
         use $crate::dense::Fixed;
         match $n {

@@ -20,7 +20,7 @@
 //! Conservative scattering (`k² ≈ 0` in mode 0) makes the pair `e^{±kτ}` degenerate; it is replaced
 //! by the exact pair `I = 1` and `I(±μ_i) = τ ± h_i` with `(1 - D_odd W) h = μ` (error `O(k² τ²)`).
 use crate::RtError;
-use crate::dense::{avx2_dispatch, axpy, dot};
+use crate::dense::{Dim, avx2_dispatch, axpy, dot, with_streams};
 use crate::symeig::SymEigen;
 
 /// Below this `k²` the smallest mode-0 pair is treated as conservative (`O(k²τ²) ≤ 4e-10` for τ ≤ 200).
@@ -144,7 +144,20 @@ impl LayerMode {
         chi_s: &[f64],
         umu0: f64,
     ) -> Result<f64, RtError> {
-        let (nn, nstr, m, nh) = (geo.nn, geo.nstr, geo.m, geo.nh);
+        with_streams!(geo.nn, |nd| self.homogeneous_sized(geo, ssa_s, chi_s, umu0, nd))
+    }
+
+    #[inline(always)]
+    fn homogeneous_sized<D: Dim>(
+        &mut self,
+        geo: &ModeGeometry,
+        ssa_s: f64,
+        chi_s: &[f64],
+        umu0: f64,
+        nd: D,
+    ) -> Result<f64, RtError> {
+        let (nn, nstr, m, nh) = (nd.get(), geo.nstr, geo.m, geo.nh);
+        debug_assert_eq!(nn, geo.nn);
         self.gl.clear();
         self.gl
             .extend((0..nstr).map(|l| ssa_s * (2 * l + 1) as f64 * chi_s[l]));

@@ -7,7 +7,7 @@
 //! `(8/3 + 6) n³` flops, a third of the instructions of the general-purpose `nalgebra::SymmetricEigen`
 //! (which allocates and works through generic storage).
 
-use crate::dense::avx2_dispatch;
+use crate::dense::{Dim, avx2_dispatch, with_streams};
 
 /// Reusable work space and result of [`SymEigen::decompose`].
 #[derive(Debug, Clone, Default)]
@@ -74,6 +74,12 @@ impl SymEigen {
 
     #[inline(always)]
     fn decompose_impl(&mut self, a: &[f64], n: usize) -> Result<(), NoConvergence> {
+        with_streams!(n, |nd| self.decompose_sized(a, nd))
+    }
+
+    #[inline(always)]
+    fn decompose_sized<D: Dim>(&mut self, a: &[f64], nd: D) -> Result<(), NoConvergence> {
+        let n = nd.get();
         if n == 2 {
             self.decompose_2x2(a[0], a[1], a[3]);
             return Ok(());
@@ -91,8 +97,8 @@ impl SymEigen {
             self.vectors.clear();
             return Ok(());
         }
-        self.tridiagonalise();
-        self.tql2()?;
+        self.tridiagonalise(nd);
+        self.tql2(nd)?;
         for row in self.vectors.chunks_exact_mut(n) {
             row.reverse();
         }
@@ -102,8 +108,8 @@ impl SymEigen {
     #[inline(always)]
     /// Householder reduction `A = Q T Qᵀ` on the full symmetric matrix in `v` (every inner loop runs
     /// along a row): `values` the diagonal of `T`, `e[i] = T[i][i-1]`, `vectors = Qᵀ`.
-    fn tridiagonalise(&mut self) {
-        let n = self.n;
+    fn tridiagonalise<D: Dim>(&mut self, nd: D) {
+        let n = nd.get();
         let (a, d, e) = (&mut self.v, &mut self.values, &mut self.e);
         self.beta.clear();
         self.beta.resize(n, 0.0);
@@ -194,8 +200,8 @@ impl SymEigen {
 
     #[inline(always)]
     /// Implicit QL on the tridiagonal matrix; rotations applied to the rows of `vectors`.
-    fn tql2(&mut self) -> Result<(), NoConvergence> {
-        let n = self.n;
+    fn tql2<D: Dim>(&mut self, nd: D) -> Result<(), NoConvergence> {
+        let n = nd.get();
         let (w, d, e) = (&mut self.vectors, &mut self.values, &mut self.e);
         for i in 1..n {
             e[i - 1] = e[i];
