@@ -391,14 +391,14 @@ impl Solver {
         let mut jump = std::mem::take(&mut self.jump);
         jump.clear();
         for lc in 0..nl.saturating_sub(1) {
-            let eb = (-self.taucp[lc + 1] / umu0).exp();
+            let eb = self.seg_exp.lay_b0[lc + 1];
             let (za, zb) = (&self.modes[lc].z, &self.modes[lc + 1].z);
             jump.extend((0..n2).map(|d| (zb[d] - za[d]) * eb));
         }
         // bottom: upward directions, Lambertian reflection of the diffuse and direct downward flux;
         // reflected part of each column: 2A Σ_l c_l μ_l I(-μ_l) (the same for every upward direction)
         let lc = nl - 1;
-        let eb = (-self.taucp[nl] / umu0).exp();
+        let eb = self.seg_exp.lay_b0[nl];
         let refl = if m0 { 2.0 * albedo } else { 0.0 };
         let mut rcol = std::mem::take(&mut self.rcol);
         rcol.clear();
@@ -510,7 +510,7 @@ impl Solver {
                 fdn += w * self.quad_i[nn + i];
                 sum += self.c[i] * (self.quad_i[i] + self.quad_i[nn + i]);
             }
-            let dir_s = p.fbeam * (-t / umu0).exp();
+            let dir_s = p.fbeam * self.seg_exp.lev_bt[lu];
             let rfldir = p.umu0 * p.fbeam * (-p.utau[lu] / p.umu0).exp();
             out.rfldir[lu] = rfldir;
             out.flup[lu] = 2.0 * PI * fup;
@@ -542,7 +542,7 @@ impl Solver {
             for i in 0..nn {
                 f += self.c[i] * self.mu[i] * self.quad_i[nn + i];
             }
-            ibot = albedo * (2.0 * f + umu0 * p.fbeam / PI * (-self.taucp[nl] / umu0).exp());
+            ibot = albedo * (2.0 * f + umu0 * p.fbeam / PI * self.seg_exp.lay_b0[nl]);
         }
         let itop = if m0 { p.fisot } else { 0.0 };
         let fac = p.fbeam / (4.0 * PI) * if m0 { 1.0 } else { 2.0 };
@@ -713,6 +713,8 @@ impl Solver {
     }
 
     /// Exponentials of the integration segments of the current mode, shared by every user direction.
+    /// A level at a layer boundary (the usual case) takes them from the whole-layer values — the same
+    /// arguments, so the same numbers — instead of calling `exp` again.
     fn segment_exponentials(&mut self, p: &Problem, umu0: f64) {
         let nn = self.nn;
         let nl = p.layers.len();
@@ -727,6 +729,8 @@ impl Solver {
             sx.lay_b0.push((-a / umu0).exp());
             sx.lay_bd.push((-(b - a) / umu0).exp());
         }
+        // the beam at the ground
+        sx.lay_b0.push((-self.taucp[nl] / umu0).exp());
         sx.lev_ka.clear();
         sx.lev_kb.clear();
         sx.lev_bt.clear();
@@ -735,12 +739,27 @@ impl Solver {
         for lu in 0..p.utau.len() {
             let (lc, t) = (self.lev_layer[lu], self.lev_taup[lu]);
             let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
-            let k = &self.modes[lc].k[..nn];
-            sx.lev_ka.extend(k.iter().map(|k| (-k * (t - a)).exp()));
-            sx.lev_kb.extend(k.iter().map(|k| (-k * (b - t)).exp()));
-            sx.lev_bt.push((-t / umu0).exp());
-            sx.lev_bu.push((-(b - t) / umu0).exp());
-            sx.lev_bd.push((-(t - a) / umu0).exp());
+            let lay = lc * nn..(lc + 1) * nn;
+            if t == a {
+                sx.lev_ka.extend(std::iter::repeat_n(1.0, nn));
+                sx.lev_kb.extend_from_slice(&sx.lay_k[lay]);
+                sx.lev_bt.push(sx.lay_b0[lc]);
+                sx.lev_bu.push(sx.lay_bd[lc]);
+                sx.lev_bd.push(1.0);
+            } else if t == b {
+                sx.lev_ka.extend_from_slice(&sx.lay_k[lay]);
+                sx.lev_kb.extend(std::iter::repeat_n(1.0, nn));
+                sx.lev_bt.push(sx.lay_b0[lc + 1]);
+                sx.lev_bu.push(1.0);
+                sx.lev_bd.push(sx.lay_bd[lc]);
+            } else {
+                let k = &self.modes[lc].k[..nn];
+                sx.lev_ka.extend(k.iter().map(|k| (-k * (t - a)).exp()));
+                sx.lev_kb.extend(k.iter().map(|k| (-k * (b - t)).exp()));
+                sx.lev_bt.push((-t / umu0).exp());
+                sx.lev_bu.push((-(b - t) / umu0).exp());
+                sx.lev_bd.push((-(t - a) / umu0).exp());
+            }
         }
     }
 
