@@ -49,7 +49,10 @@ pub struct Solver {
     qs: Vec<f64>,
     qv: Vec<f64>,
     amp: Vec<f64>,
-    quad_i: Vec<f64>,
+    /// Per layer: hemispheric moments of the solution columns ([`column_fluxes`](Self::column_fluxes)).
+    colflux: Vec<f64>,
+    /// `nn` ones (the exponentials at the near end of a segment).
+    ones: Vec<f64>,
     below: Vec<f64>,
     /// Per layer: source integral and transmission of the whole layer along the current direction.
     whole: Vec<(f64, f64)>,
@@ -210,13 +213,16 @@ impl Solver {
                     self.modes[lc].particular(&geo, p.fbeam, umu0e)?;
                 }
                 self.segment_exponentials(p, umu0e);
+                if m == 0 {
+                    self.column_fluxes(nl);
+                }
                 for (ia, (out, &albedo)) in outs.iter_mut().zip(albedos).enumerate() {
                     // the ground enters only mode 0: higher modes are solved once
                     if m == 0 || ia == 0 {
                         self.boundary_system(p, m, umu0e, albedo)?;
                     }
                     if m == 0 {
-                        self.fluxes(p, umu0e, out);
+                        self.fluxes(p, out);
                     }
                     if want_uu {
                         self.user_intensities(p, m, umu0e, albedo, out);
@@ -256,6 +262,7 @@ impl Solver {
             self.mu = mu;
             self.c = c;
             self.nn = nn;
+            self.ones = vec![1.0; nn];
         }
         let nl = p.layers.len();
         self.layers.resize_with(nl, ScaledLayer::default);
@@ -454,62 +461,96 @@ impl Solver {
         })
     }
 
-    /// Discrete-ordinate intensities of the current mode at scaled depth `t` in layer `lc` into `quad_i`;
-    /// with `level = Some(lu)` the exponentials of output level `lu` (at depth `t`) are taken from
-    /// [`segment_exponentials`](Self::segment_exponentials).
-    fn quad_intensity(&mut self, lc: usize, t: f64, umu0: f64, level: Option<usize>) {
+    /// Hemispheric moments of every solution column of every layer in mode 0 (the fluxes are linear
+    /// in the column amplitudes): per layer, for each `+k_j` column `Σ c_i μ_i G⁺_j(μ_i)` (up),
+    /// `Σ c_i μ_i G⁺_j(-μ_i)` (down) and `Σ c_i (G⁺_j(μ_i) + G⁺_j(-μ_i))` (the `-k_j` column has the
+    /// hemispheres swapped), and the same three for the beam particular solution `Z`, at
+    /// `colflux[lc * (3nn + 3)..]`; the conservative pair is handled in [`level_fluxes`](Self::level_fluxes).
+    fn column_fluxes(&mut self, nl: usize) {
         let nn = self.nn;
         let n2 = 2 * nn;
-        let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
-        let (ta, tb) = ((t - a).max(0.0), (b - t).max(0.0));
-        let lm = &self.modes[lc];
-        let sx = &self.seg_exp;
-        let eb = match level {
-            Some(lu) => sx.lev_bt[lu],
-            None => (-t / umu0).exp(),
-        };
-        let x = &self.x[n2 * lc..n2 * (lc + 1)];
-        let qi = &mut self.quad_i;
-        qi.clear();
-        qi.extend(lm.z.iter().map(|z| z * eb));
-        let (qu, qd) = qi.split_at_mut(nn);
-        for j in 0..nn {
-            let g = &lm.g[j * n2..(j + 1) * n2];
-            let (xt, xb) = (x[j], x[nn + j]);
-            if lm.conservative && j == 0 {
-                // columns 1 and (t - a) ± h
+        let stride = 3 * nn + 3;
+        self.colflux.clear();
+        self.colflux.resize(nl * stride, 0.0);
+        for lc in 0..nl {
+            let lm = &self.modes[lc];
+            let cf = &mut self.colflux[lc * stride..(lc + 1) * stride];
+            let mom = |v: &[f64]| {
+                let (u, d) = v.split_at(nn);
+                let (mut fu, mut fd, mut sum) = (0.0, 0.0, 0.0);
                 for i in 0..nn {
-                    qu[i] += xt + xb * (ta + lm.h[i]);
-                    qd[i] += xt + xb * (ta - lm.h[i]);
+                    let w = self.c[i] * self.mu[i];
+                    fu += w * u[i];
+                    fd += w * d[i];
+                    sum += self.c[i] * (u[i] + d[i]);
                 }
-                continue;
-            }
-            let (et, ebt) = match level {
-                Some(lu) => (sx.lev_ka[lu * nn + j], sx.lev_kb[lu * nn + j]),
-                None => ((-lm.k[j] * ta).exp(), (-lm.k[j] * tb).exp()),
+                (fu, fd, sum)
             };
-            let (ct, cb) = (xt * et, xb * ebt);
-            let (gu, gd) = g.split_at(nn);
-            // the -k solution has the hemispheres swapped
-            for i in 0..nn {
-                qu[i] += ct * gu[i] + cb * gd[i];
-                qd[i] += ct * gd[i] + cb * gu[i];
+            for j in 0..nn {
+                (cf[j], cf[nn + j], cf[n2 + j]) = mom(&lm.g[j * n2..(j + 1) * n2]);
             }
+            (cf[3 * nn], cf[3 * nn + 1], cf[3 * nn + 2]) = mom(&lm.z);
         }
     }
 
-    fn fluxes(&mut self, p: &Problem, umu0: f64, out: &mut Solution) {
+    /// Mode-0 upward and downward diffuse flux `Σ c_i μ_i I(±μ_i)` and `Σ c_i (I(μ_i) + I(-μ_i))` at
+    /// depth `t_from_top` below the top of layer `lc`, from [`column_fluxes`](Self::column_fluxes); `ea`,
+    /// `eb` are `e^{-k_j (t-a)}`, `e^{-k_j (b-t)}` and `ebeam` is `e^{-t/μ0}`.
+    fn level_fluxes(
+        &self,
+        lc: usize,
+        t_from_top: f64,
+        ea: &[f64],
+        eb: &[f64],
+        ebeam: f64,
+    ) -> (f64, f64, f64) {
+        let nn = self.nn;
+        let n2 = 2 * nn;
+        let stride = 3 * nn + 3;
+        let lm = &self.modes[lc];
+        let cf = &self.colflux[lc * stride..(lc + 1) * stride];
+        let x = &self.x[n2 * lc..n2 * (lc + 1)];
+        let mut fup = ebeam * cf[3 * nn];
+        let mut fdn = ebeam * cf[3 * nn + 1];
+        let mut sum = ebeam * cf[3 * nn + 2];
+        let j0 = if lm.conservative {
+            // columns 1 and (t - a) ± h
+            let (mut w, mut wh, mut c2) = (0.0, 0.0, 0.0);
+            for i in 0..nn {
+                let wi = self.c[i] * self.mu[i];
+                w += wi;
+                wh += wi * lm.h[i];
+                c2 += 2.0 * self.c[i];
+            }
+            let (xt, xb) = (x[0], x[nn]);
+            fup += xt * w + xb * (t_from_top * w + wh);
+            fdn += xt * w + xb * (t_from_top * w - wh);
+            sum += (xt + xb * t_from_top) * c2;
+            1
+        } else {
+            0
+        };
+        for j in j0..nn {
+            let (ct, cb) = (x[j] * ea[j], x[nn + j] * eb[j]);
+            fup += ct * cf[j] + cb * cf[nn + j];
+            fdn += ct * cf[nn + j] + cb * cf[j];
+            sum += (ct + cb) * cf[n2 + j];
+        }
+        (fup, fdn, sum)
+    }
+
+    fn fluxes(&mut self, p: &Problem, out: &mut Solution) {
         let nn = self.nn;
         for lu in 0..p.utau.len() {
             let (lc, t) = (self.lev_layer[lu], self.lev_taup[lu]);
-            self.quad_intensity(lc, t, umu0, Some(lu));
-            let (mut fup, mut fdn, mut sum) = (0.0, 0.0, 0.0);
-            for i in 0..nn {
-                let w = self.c[i] * self.mu[i];
-                fup += w * self.quad_i[i];
-                fdn += w * self.quad_i[nn + i];
-                sum += self.c[i] * (self.quad_i[i] + self.quad_i[nn + i]);
-            }
+            let sx = &self.seg_exp;
+            let (fup, fdn, sum) = self.level_fluxes(
+                lc,
+                (t - self.taucp[lc]).max(0.0),
+                &sx.lev_ka[lu * nn..(lu + 1) * nn],
+                &sx.lev_kb[lu * nn..(lu + 1) * nn],
+                sx.lev_bt[lu],
+            );
             let dir_s = p.fbeam * self.seg_exp.lev_bt[lu];
             let rfldir = p.umu0 * p.fbeam * (-p.utau[lu] / p.umu0).exp();
             out.rfldir[lu] = rfldir;
@@ -537,11 +578,16 @@ impl Solver {
         // Ground-leaving and sky radiance of the mode (isotropic, so only m = 0).
         let mut ibot = 0.0;
         if m0 && albedo > 0.0 {
-            self.quad_intensity(nl - 1, self.taucp[nl], umu0, None);
-            let mut f = 0.0;
-            for i in 0..nn {
-                f += self.c[i] * self.mu[i] * self.quad_i[nn + i];
-            }
+            let lb = nl - 1;
+            let sx = &self.seg_exp;
+            let ones = &self.ones[..nn];
+            let (_, f, _) = self.level_fluxes(
+                lb,
+                self.taucp[nl] - self.taucp[lb],
+                &sx.lay_k[lb * nn..(lb + 1) * nn],
+                ones,
+                sx.lay_b0[nl],
+            );
             ibot = albedo * (2.0 * f + umu0 * p.fbeam / PI * self.seg_exp.lay_b0[nl]);
         }
         let itop = if m0 { p.fisot } else { 0.0 };
