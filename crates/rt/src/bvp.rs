@@ -28,6 +28,9 @@ pub struct BlockSweep {
     rv: Vec<f64>,
     sm: Vec<f64>,
     sv: Vec<f64>,
+    /// The ground relation `x⁻ = Q x⁺ + q` of the bottom layer (row-major `Q`, `q`).
+    qm: Vec<f64>,
+    qv: Vec<f64>,
     /// Right-hand sides, row-major.
     rhs: Vec<f64>,
 }
@@ -203,8 +206,8 @@ impl BlockSweep {
             self.rv[i] = row[nn];
         }
 
-        // interfaces: [Tb⁺R + Tb⁻ | -Ta'⁺] [x⁻; x⁺'] = [Ta'⁻ | jump - Tb⁺ r] [x⁻'; 1]
-        for l in 0..nl.saturating_sub(1) {
+        // interfaces above the last: [Tb⁺R + Tb⁻ | -Ta'⁺] [x⁻; x⁺'] = [Ta'⁻ | jump - Tb⁺ r] [x⁻'; 1]
+        for l in 0..nl.saturating_sub(2) {
             let tb = &sys.bottom[l * nb..(l + 1) * nb];
             let ta = &sys.top[(l + 1) * nb..(l + 2) * nb];
             let (rl, vl) = (&self.rm[l * q..(l + 1) * q], &self.rv[l * nn..(l + 1) * nn]);
@@ -245,38 +248,102 @@ impl BlockSweep {
             }
         }
 
-        // ground: G x = b with G[i][c] = Tb[i][c] - ρ_c, and x⁺ = R x⁻ + r
         let lb = nl - 1;
         let tb = &sys.bottom[lb * nb..(lb + 1) * nb];
-        let (rl, vl) = (
-            &self.rm[lb * q..(lb + 1) * q],
-            &self.rv[lb * nn..(lb + 1) * nn],
-        );
         let rho = sys.refl_col;
-        let xl = &mut x[n2 * lb..n2 * (lb + 1)];
-        {
-            let a = self.lu.reset_dense(nn);
+        if nl == 1 {
+            // ground: G x = b with G[i][c] = Tb[i][c] - ρ_c, and x⁺ = R x⁻ + r
+            let (rl, vl) = (&self.rm[..q], &self.rv[..nn]);
+            let xl = &mut x[..n2];
+            {
+                let a = self.lu.reset_dense(nn);
+                for i in 0..nn {
+                    let trow = &tb[i * n2..(i + 1) * n2];
+                    let arow = &mut a[i * nn..(i + 1) * nn];
+                    let mut b = sys.b_bottom[i];
+                    for c in 0..nn {
+                        arow[c] = trow[nn + c] - rho[nn + c];
+                    }
+                    for k in 0..nn {
+                        let g = trow[k] - rho[k];
+                        axpy(arow, g, &rl[k * nn..(k + 1) * nn]);
+                        b -= g * vl[k];
+                    }
+                    xl[nn + i] = b;
+                }
+            }
+            self.lu.factor_dense_sized(nn_d)?;
+            self.lu.solve_dense_sized(&mut xl[nn..], nn_d);
+        } else {
+            // ground rows alone: G⁻ x⁻ + G⁺ x⁺ = b (G[i][c] = Tb[i][c] - ρ_c) ⇒ x⁻ = Q x⁺ + q for the
+            // bottom layer, so that the last interface needs one right-hand side instead of nn + 1
+            {
+                let a = self.lu.reset_dense(nn);
+                for i in 0..nn {
+                    let trow = &tb[i * n2..(i + 1) * n2];
+                    let arow = &mut a[i * nn..(i + 1) * nn];
+                    for c in 0..nn {
+                        arow[c] = trow[nn + c] - rho[nn + c];
+                    }
+                }
+            }
+            self.lu.factor_dense_sized(nn_d)?;
+            self.rhs.resize(nn * w, 0.0);
             for i in 0..nn {
                 let trow = &tb[i * n2..(i + 1) * n2];
-                let arow = &mut a[i * nn..(i + 1) * nn];
-                let mut b = sys.b_bottom[i];
+                let row = &mut self.rhs[i * w..(i + 1) * w];
                 for c in 0..nn {
-                    arow[c] = trow[nn + c] - rho[nn + c];
+                    row[c] = rho[c] - trow[c];
                 }
-                for k in 0..nn {
-                    let g = trow[k] - rho[k];
-                    axpy(arow, g, &rl[k * nn..(k + 1) * nn]);
-                    b -= g * vl[k];
+                row[nn] = sys.b_bottom[i];
+            }
+            self.lu.solve_many_sized(&mut self.rhs[..nn * w], nn_d, w_d);
+            self.qm.resize(q, 0.0);
+            self.qv.resize(nn, 0.0);
+            for i in 0..nn {
+                let row = &self.rhs[i * w..(i + 1) * w];
+                self.qm[i * nn..(i + 1) * nn].copy_from_slice(&row[..nn]);
+                self.qv[i] = row[nn];
+            }
+            // last interface l | l+1: [Tb⁺R + Tb⁻ | -(Ta'⁺ + Ta'⁻Q)] [x⁻; x⁺'] = jump - Tb⁺ r + Ta'⁻ q
+            let l = nl - 2;
+            let tbl = &sys.bottom[l * nb..(l + 1) * nb];
+            let ta = &sys.top[(l + 1) * nb..(l + 2) * nb];
+            let (rl, vl) = (&self.rm[l * q..(l + 1) * q], &self.rv[l * nn..(l + 1) * nn]);
+            let (qm, qv) = (&self.qm[..q], &self.qv[..nn]);
+            let jump = &sys.jump[l * n2..(l + 1) * n2];
+            let xs = &mut x[n2 * l + nn..n2 * (l + 1) + nn];
+            {
+                let a = self.lu.reset_dense(n2);
+                for d in 0..n2 {
+                    let (trow, arow) = (&tbl[d * n2..(d + 1) * n2], &mut a[d * n2..(d + 1) * n2]);
+                    let (left, right) = arow.split_at_mut(nn);
+                    left.copy_from_slice(&trow[nn..]);
+                    for (k, &t) in trow[..nn].iter().enumerate() {
+                        axpy(left, t, &rl[k * nn..(k + 1) * nn]);
+                    }
+                    let arow_t = &ta[d * n2..(d + 1) * n2];
+                    for (r, v) in right.iter_mut().zip(&arow_t[..nn]) {
+                        *r = -v;
+                    }
+                    for (k, &t) in arow_t[nn..].iter().enumerate() {
+                        axpy(right, -t, &qm[k * nn..(k + 1) * nn]);
+                    }
+                    xs[d] = jump[d] - dot(&trow[..nn], vl) + dot(&arow_t[nn..], qv);
                 }
-                xl[nn + i] = b;
+            }
+            self.lu.factor_dense_sized(n2_d)?;
+            self.lu.solve_dense_sized(xs, n2_d);
+            // bottom layer: x⁻ = Q x⁺ + q
+            let (xp, xm) = x[n2 * lb..n2 * (lb + 1)].split_at_mut(nn);
+            for i in 0..nn {
+                xm[i] = qv[i] + dot(&qm[i * nn..(i + 1) * nn], xp);
             }
         }
-        self.lu.factor_dense_sized(nn_d)?;
-        self.lu.solve_dense_sized(&mut xl[nn..], nn_d);
 
-        // unwind: x⁺_l = R_l x⁻_l + r_l, x⁻_{l-1} = S_{l-1} x⁻_l + s_{l-1}
-        for l in (0..nl).rev() {
-            if l + 1 < nl {
+        // unwind upward: x⁻_l = S_l x⁻_{l+1} + s_l (interfaces above the last), x⁺_l = R_l x⁻_l + r_l
+        for l in (0..nl.saturating_sub(1).max(1)).rev() {
+            if l + 2 < nl {
                 let (head, tail) = x.split_at_mut(n2 * (l + 1));
                 let xm_next = &tail[nn..n2];
                 let xm = &mut head[n2 * l + nn..n2 * (l + 1)];
