@@ -9,13 +9,17 @@
 //! * top: the `nn` downward rows give `R_0`, `r_0` (an `nn × nn` LU);
 //! * interface `l | l+1`: the `2nn` continuity rows, with `x⁺_l` eliminated, are solved (`2nn × 2nn`
 //!   LU with partial pivoting) for `x⁻_l = S_l x⁻_{l+1} + s_l` and `x⁺_{l+1} = R_{l+1} x⁻_{l+1} + r_{l+1}`;
-//! * ground: the `nn` upward rows give `x⁻_{L-1}`, then the stored relations are unwound upward.
+//! * ground: the `nn` upward rows alone give `x⁻_{L-1} = Q x⁺_{L-1} + q` (an `nn × nn` LU), so the
+//!   last interface needs only its `2nn × 2nn` LU with one right-hand side, for `x⁻_{L-2}` and
+//!   `x⁺_{L-1}` (with one layer the ground rows take `x⁺_0 = R_0 x⁻_0 + r_0` instead);
+//! * then the stored relations are unwound upward.
 //!
 //! This is block Gaussian elimination of the same system in its natural block order, with pivoting
 //! inside each `2nn` block (the blocks are square and well conditioned: the dominant component of each
 //! column sits on the block diagonal). It costs about `(2 + 16/3 + 8) nn³ ≈ 15 nn³` per interface,
-//! against `≈ 36 nn³` per layer for the band LU with bandwidths `3nn - 1` (LINPACK `gbfa`, DISORT's
-//! choice) and `≈ 43 nn³` for the dense LU of two layers.
+//! and `≈ 11 nn³` for the last one (`≈ 19 nn³` for two layers with the top and ground blocks), against
+//! `≈ 36 nn³` per layer for the band LU with bandwidths `3nn - 1` (LINPACK `gbfa`, DISORT's choice)
+//! and `≈ 43 nn³` for the dense LU of two layers.
 use crate::banded::{BandMatrix, Singular};
 use crate::dense::{Dim, Fixed, avx2_dispatch, with_streams};
 

@@ -144,7 +144,8 @@ impl LayerMode {
         chi_s: &[f64],
         umu0: f64,
     ) -> Result<f64, RtError> {
-        with_streams!(geo.nn, |nd| self.homogeneous_sized(geo, ssa_s, chi_s, umu0, nd))
+        with_streams!(geo.nn, |nd| self
+            .homogeneous_sized(geo, ssa_s, chi_s, umu0, nd))
     }
 
     #[inline(always)]
