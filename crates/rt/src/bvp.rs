@@ -17,7 +17,7 @@
 //! This is block Gaussian elimination of the same system in its natural block order, with pivoting
 //! inside each `2nn` block (the blocks are square and well conditioned: the dominant component of each
 //! column sits on the block diagonal). It costs about `(2 + 16/3 + 8) nn³ ≈ 15 nn³` per interface,
-//! and `≈ 11 nn³` for the last one (`≈ 19 nn³` for two layers with the top and ground blocks), against
+//! and `≈ 9 nn³` for the last one (two layers with the top and ground blocks: `≈ 15 nn³`, was `≈ 21`), against
 //! `≈ 36 nn³` per layer for the band LU with bandwidths `3nn - 1` (LINPACK `gbfa`, DISORT's choice)
 //! and `≈ 43 nn³` for the dense LU of two layers.
 use crate::banded::{BandMatrix, Singular};
