@@ -33,9 +33,9 @@ const K2_NOISE_EPS: f64 = 32.0;
 pub struct LayerMode {
     /// Eigenvalues `k_j >= 0`.
     pub k: Vec<f64>,
-    /// `G⁺_j(d)` at `g[j * 2nn + d]`: direction `d < nn` is `+μ_d` (up), `d >= nn` is `-μ_{d-nn}` (down).
-    /// The solution for `-k_j` is the same vector with the hemispheres swapped.
-    pub g: Vec<f64>,
+    /// `G⁺_j(d)` at `gt[d * nn + j]`: direction `d < nn` is `+μ_d` (up), `d >= nn` is `-μ_{d-nn}`
+    /// (down). The solution for `-k_j` is the same vector with the hemispheres swapped.
+    pub gt: Vec<f64>,
     /// If true, pair 0 is the conservative pair: column "top" is `1`, column "bottom" is `(t - a) ± h`.
     pub conservative: bool,
     /// `h_i` of the conservative pair.
@@ -297,8 +297,6 @@ impl LayerMode {
         let k2_noise = CONSERVATIVE_K2.max(K2_NOISE_EPS * f64::EPSILON * k2max);
         self.conservative = m == 0 && (ssa_s >= 1.0 || k2min < k2_noise);
         let n2 = 2 * nn;
-        self.g.clear();
-        self.g.resize(n2 * nn, 0.0);
         // with `Uc[k][j] = u_j[k]`: `Y = L Uc` and `X = L⁻ᵀ Uc` row by row (axpy form, vectorisable)
         let uc = &mut self.w1;
         uc.clear();
@@ -345,27 +343,31 @@ impl LayerMode {
                 }
             }
         }
+        self.gt.resize(n2 * nn, 0.0);
         for i in 0..nn {
             let vi = 1.0 / geo.v[i];
             let (yi, xi) = (&ym[i * nn..(i + 1) * nn], &xm[i * nn..(i + 1) * nn]);
+            let (gu, gd) = self.gt.split_at_mut(nn * nn);
+            let (gu, gd) = (&mut gu[i * nn..(i + 1) * nn], &mut gd[i * nn..(i + 1) * nn]);
             for j in 0..nn {
                 let s = yi[j] * vi;
                 let d = -self.k[j] * xi[j] * vi;
-                self.g[j * n2 + i] = 0.5 * (s + d);
-                self.g[j * n2 + nn + i] = 0.5 * (s - d);
+                gu[j] = 0.5 * (s + d);
+                gd[j] = 0.5 * (s - d);
             }
         }
+
         if self.conservative {
             // put the conservative pair first
             if jmin != 0 {
                 self.k.swap(0, jmin);
                 for d in 0..n2 {
-                    self.g.swap(d, jmin * n2 + d);
+                    self.gt.swap(d * nn, d * nn + jmin);
                 }
             }
             self.k[0] = 0.0;
             for d in 0..n2 {
-                self.g[d] = 1.0;
+                self.gt[d * nn] = 1.0;
             }
             // h = (A⁻¹ r)_i / sqrt(c_i μ_i), r_i = sqrt(c_i μ_i)
             let y = &mut self.w2;

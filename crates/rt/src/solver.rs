@@ -338,30 +338,31 @@ impl Solver {
         let nn = self.nn;
         let n2 = 2 * nn;
         let lm = &self.modes[lc];
-        let ta = if at_top { 0.0 } else { self.layers[lc].dtau_s };
         let e_dl = &self.seg_exp.lay_k[lc * nn..(lc + 1) * nn];
-        for j in 0..nn {
-            let g = &lm.g[j * n2..(j + 1) * n2];
-            if lm.conservative && j == 0 {
-                for i in 0..nn {
-                    out[i * n2] = 1.0;
-                    out[(nn + i) * n2] = 1.0;
-                    out[i * n2 + nn] = ta + lm.h[i];
-                    out[(nn + i) * n2 + nn] = ta - lm.h[i];
+        // row d: the +k columns `G⁺_j(d)`, then the -k columns, which have the hemispheres swapped
+        for d in 0..n2 {
+            let ds = if d < nn { d + nn } else { d - nn };
+            let (gd, gs) = (&lm.gt[d * nn..(d + 1) * nn], &lm.gt[ds * nn..(ds + 1) * nn]);
+            let (left, right) = out[d * n2..(d + 1) * n2].split_at_mut(nn);
+            if at_top {
+                left.copy_from_slice(gd);
+                for ((r, g), e) in right.iter_mut().zip(gs).zip(e_dl) {
+                    *r = g * e;
                 }
             } else {
-                let (et, eb) = if at_top {
-                    (1.0, e_dl[j])
-                } else {
-                    (e_dl[j], 1.0)
-                };
-                // the -k solution (column nn + j) has the hemispheres swapped
-                for i in 0..nn {
-                    out[i * n2 + j] = g[i] * et;
-                    out[(nn + i) * n2 + j] = g[nn + i] * et;
-                    out[i * n2 + nn + j] = g[nn + i] * eb;
-                    out[(nn + i) * n2 + nn + j] = g[i] * eb;
+                for ((l, g), e) in left.iter_mut().zip(gd).zip(e_dl) {
+                    *l = g * e;
                 }
+                right.copy_from_slice(gs);
+            }
+        }
+        if lm.conservative {
+            let ta = if at_top { 0.0 } else { self.layers[lc].dtau_s };
+            for i in 0..nn {
+                out[i * n2] = 1.0;
+                out[(nn + i) * n2] = 1.0;
+                out[i * n2 + nn] = ta + lm.h[i];
+                out[(nn + i) * n2 + nn] = ta - lm.h[i];
             }
         }
     }
@@ -468,28 +469,31 @@ impl Solver {
     /// `colflux[lc * (3nn + 3)..]`; the conservative pair is handled in [`level_fluxes`](Self::level_fluxes).
     fn column_fluxes(&mut self, nl: usize) {
         let nn = self.nn;
-        let n2 = 2 * nn;
         let stride = 3 * nn + 3;
         self.colflux.clear();
         self.colflux.resize(nl * stride, 0.0);
         for lc in 0..nl {
             let lm = &self.modes[lc];
             let cf = &mut self.colflux[lc * stride..(lc + 1) * stride];
-            let mom = |v: &[f64]| {
-                let (u, d) = v.split_at(nn);
-                let (mut fu, mut fd, mut sum) = (0.0, 0.0, 0.0);
-                for i in 0..nn {
-                    let w = self.c[i] * self.mu[i];
-                    fu += w * u[i];
-                    fd += w * d[i];
-                    sum += self.c[i] * (u[i] + d[i]);
+            let (fu, rest) = cf.split_at_mut(nn);
+            let (fd, rest) = rest.split_at_mut(nn);
+            let (sum, fz) = rest.split_at_mut(nn);
+            for i in 0..nn {
+                let (w, c) = (self.c[i] * self.mu[i], self.c[i]);
+                let (gu, gd) = (
+                    &lm.gt[i * nn..(i + 1) * nn],
+                    &lm.gt[(nn + i) * nn..(nn + i + 1) * nn],
+                );
+                let (zu, zd) = (lm.z[i], lm.z[nn + i]);
+                for j in 0..nn {
+                    fu[j] += w * gu[j];
+                    fd[j] += w * gd[j];
+                    sum[j] += c * (gu[j] + gd[j]);
                 }
-                (fu, fd, sum)
-            };
-            for j in 0..nn {
-                (cf[j], cf[nn + j], cf[n2 + j]) = mom(&lm.g[j * n2..(j + 1) * n2]);
+                fz[0] += w * zu;
+                fz[1] += w * zd;
+                fz[2] += c * (zu + zd);
             }
-            (cf[3 * nn], cf[3 * nn + 1], cf[3 * nn + 2]) = mom(&lm.z);
         }
     }
 
@@ -633,15 +637,21 @@ impl Solver {
                     0.0
                 };
                 let (yp, ym) = y.split_at(nn);
-                for j in 0..nn {
-                    let (gu, gd) = lm.g[j * n2..(j + 1) * n2].split_at(nn);
-                    let (mut at, mut abt) = (0.0, 0.0);
+                {
+                    let (at, rest) = self.amp[ab..ab + n2].split_at_mut(nn);
+                    let abt = &mut rest[..nn];
+                    at.fill(0.0);
+                    abt.fill(0.0);
                     for i in 0..nn {
-                        at += gu[i] * yp[i] + gd[i] * ym[i];
-                        abt += gu[i] * ym[i] + gd[i] * yp[i];
+                        let (gu, gd) = (
+                            &lm.gt[i * nn..(i + 1) * nn],
+                            &lm.gt[(nn + i) * nn..(nn + i + 1) * nn],
+                        );
+                        for j in 0..nn {
+                            at[j] += gu[j] * yp[i] + gd[j] * ym[i];
+                            abt[j] += gu[j] * ym[i] + gd[j] * yp[i];
+                        }
                     }
-                    self.amp[ab + j] = at;
-                    self.amp[ab + nn + j] = abt;
                 }
                 let (zu, zd) = lm.z.split_at(nn);
                 let sz: f64 = (0..nn).map(|i| zu[i] * yp[i] + zd[i] * ym[i]).sum();
