@@ -182,7 +182,19 @@ impl LayerMode {
                 }
             }
         }
-        // the symmetric A (odd parity of l + m) and B (even parity)
+        // the symmetric A (odd parity of l + m) and B (even parity) as products with the transposed
+        // Legendre table `ltab[(p nh + r) nn + j] = Λ_{m+2r+p}(μ_j)` (rows of fixed length nn);
+        // the lower triangles are kept and mirrored, so both are exactly symmetric
+        let ltab = &mut self.w2;
+        ltab.clear();
+        ltab.resize(2 * nh * nn, 0.0);
+        for j in 0..nn {
+            for p in 0..2 {
+                for r in 0..nh {
+                    ltab[(p * nh + r) * nn + j] = geo.lam_par[(2 * j + p) * nh + r];
+                }
+            }
+        }
         let la = &mut self.la;
         let bm = &mut self.bm;
         la.clear();
@@ -194,15 +206,25 @@ impl LayerMode {
                 &self.ya[2 * i * nh..2 * i * nh + ne],
                 &self.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no],
             );
-            for j in 0..=i {
-                let (le, lo) = (
-                    &geo.lam_par[2 * j * nh..2 * j * nh + ne],
-                    &geo.lam_par[(2 * j + 1) * nh..(2 * j + 1) * nh + no],
-                );
-                let ss = geo.s[i] * geo.s[j];
-                let d = if i == j { 1.0 / geo.mu[i] } else { 0.0 };
-                la[i * nn + j] = d - ss * dot(yo, lo);
-                bm[i * nn + j] = d - ss * dot(ye, le);
+            let (ai, bi) = (&mut la[i * nn..(i + 1) * nn], &mut bm[i * nn..(i + 1) * nn]);
+            for (r, &y) in yo.iter().enumerate() {
+                axpy(ai, y, &ltab[(nh + r) * nn..(nh + r + 1) * nn]);
+            }
+            for (r, &y) in ye.iter().enumerate() {
+                axpy(bi, y, &ltab[r * nn..(r + 1) * nn]);
+            }
+            let si = geo.s[i];
+            for j in 0..nn {
+                let ss = si * geo.s[j];
+                ai[j] = -ss * ai[j];
+                bi[j] = -ss * bi[j];
+            }
+            let d = 1.0 / geo.mu[i];
+            ai[i] += d;
+            bi[i] += d;
+        }
+        for i in 0..nn {
+            for j in 0..i {
                 bm[j * nn + i] = bm[i * nn + j];
             }
         }
@@ -253,21 +275,26 @@ impl LayerMode {
                 }
             }
         } else {
-            // C = Lᵀ B L (symmetric): with `t = (B L)ᵀ = Lᵀ B`, `C_ij = Σ_k Lᵀ_ik t_jk`
+            // C = Lᵀ B L: `t = B L` and `C_i = Σ_{k ≥ i} L_ki t_k` row by row (axpy form over rows of
+            // fixed length, the zeros above the diagonal of L included), then mirrored
             let t = &mut self.t;
             t.clear();
             t.resize(nn * nn, 0.0);
             for i in 0..nn {
-                let bi = &bm[i * nn..(i + 1) * nn];
-                for j in 0..nn {
-                    t[j * nn + i] = dot(&bi[j..], &lt[j * nn + j..(j + 1) * nn]);
+                let ti = &mut t[i * nn..(i + 1) * nn];
+                for k in 0..nn {
+                    axpy(ti, bm[i * nn + k], &la[k * nn..(k + 1) * nn]);
                 }
             }
             for i in 0..nn {
-                for j in 0..=i {
-                    let v = dot(&lt[i * nn + i..(i + 1) * nn], &t[j * nn + i..(j + 1) * nn]);
-                    cmat[i * nn + j] = v;
-                    cmat[j * nn + i] = v;
+                let ci = &mut cmat[i * nn..(i + 1) * nn];
+                for k in i..nn {
+                    axpy(ci, la[k * nn + i], &t[k * nn..(k + 1) * nn]);
+                }
+            }
+            for i in 0..nn {
+                for j in 0..i {
+                    cmat[i * nn + j] = cmat[j * nn + i];
                 }
             }
         }
