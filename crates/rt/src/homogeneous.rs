@@ -81,6 +81,22 @@ pub struct ModeGeometry<'a> {
     pub lam_par: &'a [f64],
     /// `Λ_{m+2r+p}^m(-μ0)` at `lam0_par[p nh + r]`.
     pub lam0_par: &'a [f64],
+    /// The table of the nodes transposed: `Λ_{m+2r+p}^m(μ_j)` at `lam_par_t[(p nh + r) nn + j]`.
+    pub lam_par_t: &'a [f64],
+}
+
+/// Writes the transpose of the node table `lam_par` ([`ModeGeometry::lam_par`], `nn` nodes) to
+/// `out[(p nh + r) nn + j]` ([`ModeGeometry::lam_par_t`]).
+pub fn transpose_parity(lam_par: &[f64], nn: usize, nh: usize, out: &mut Vec<f64>) {
+    out.clear();
+    out.resize(2 * nh * nn, 0.0);
+    for j in 0..nn {
+        for p in 0..2 {
+            for r in 0..nh {
+                out[(p * nh + r) * nn + j] = lam_par[(2 * j + p) * nh + r];
+            }
+        }
+    }
 }
 
 /// Writes `lam[m + 2r + p]` (`p = 0, 1`, zero beyond `lam`) to `out[p nh + r]`, the parity-split layout
@@ -183,18 +199,9 @@ impl LayerMode {
             }
         }
         // the symmetric A (odd parity of l + m) and B (even parity) as products with the transposed
-        // Legendre table `ltab[(p nh + r) nn + j] = Λ_{m+2r+p}(μ_j)` (rows of fixed length nn);
+        // Legendre table `lam_par_t` (rows of fixed length nn);
         // the lower triangles are kept and mirrored, so both are exactly symmetric
-        let ltab = &mut self.w2;
-        ltab.clear();
-        ltab.resize(2 * nh * nn, 0.0);
-        for j in 0..nn {
-            for p in 0..2 {
-                for r in 0..nh {
-                    ltab[(p * nh + r) * nn + j] = geo.lam_par[(2 * j + p) * nh + r];
-                }
-            }
-        }
+        let ltab = geo.lam_par_t;
         let la = &mut self.la;
         let bm = &mut self.bm;
         la.clear();
@@ -508,6 +515,8 @@ mod tests {
         }
         let mut lam0_par = vec![0.0; 2 * nh];
         split_parity(&lam0, m, nh, &mut lam0_par);
+        let mut lam_par_t = Vec::new();
+        transpose_parity(&lam_par, nn, nh, &mut lam_par_t);
         let s: Vec<f64> = (0..nn).map(|i| (c[i] / mu[i]).sqrt()).collect();
         let v: Vec<f64> = (0..nn).map(|i| (c[i] * mu[i]).sqrt()).collect();
         let geo = ModeGeometry {
@@ -523,6 +532,7 @@ mod tests {
             nh,
             lam_par: &lam_par,
             lam0_par: &lam0_par,
+            lam_par_t: &lam_par_t,
         };
         let mut lm = LayerMode::default();
         lm.homogeneous(&geo, ssa, chi, umu0).unwrap();

@@ -4,7 +4,7 @@ use crate::RtError;
 use crate::bvp::{BlockSweep, BoundarySystem};
 use crate::correction;
 use crate::dense::dot;
-use crate::homogeneous::{LayerMode, ModeGeometry, split_parity};
+use crate::homogeneous::{LayerMode, ModeGeometry, split_parity, transpose_parity};
 use crate::integrate::{LayerSource, Segment, segment_source};
 use crate::legendre::{AssocLegendreTable, LegendreTable};
 use crate::phase::ScaledLayer;
@@ -45,6 +45,7 @@ pub struct Solver {
     lam_par: Vec<f64>,
     lam0_par: Vec<f64>,
     lam_u_par: Vec<f64>,
+    lam_par_t: Vec<f64>,
     /// `(c_i / μ_i)^½` and `(c_i μ_i)^½`.
     qs: Vec<f64>,
     qv: Vec<f64>,
@@ -196,6 +197,7 @@ impl Solver {
                     nh: self.nh,
                     lam_par: &self.lam_par,
                     lam0_par: &self.lam0_par,
+                    lam_par_t: &self.lam_par_t,
                 };
                 for lc in 0..nl {
                     let sl = &self.layers[lc];
@@ -329,6 +331,7 @@ impl Solver {
                 );
             }
         }
+        transpose_parity(&self.lam_par, self.nn, nh, &mut self.lam_par_t);
     }
 
     /// Values of all `2nn` solution columns of layer `lc` in all `2nn` directions at the layer top
