@@ -259,8 +259,9 @@ impl LayerMode {
                     *v = 0.0;
                 }
                 let rj = &*rj;
+                let inv = 1.0 / d;
                 for ri in tail.chunks_exact_mut(nn) {
-                    ri[j] = (ri[j] - dot(&ri[..j], &rj[..j])) / d;
+                    ri[j] = (ri[j] - dot(&ri[..j], &rj[..j])) * inv;
                 }
             }
         }
