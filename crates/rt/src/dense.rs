@@ -6,7 +6,8 @@
 //! (eigen-solution, boundary-condition sweep) are compiled twice, for the baseline x86-64 target
 //! and for AVX2 (`avx2_dispatch!`); the AVX2 copy runs when the CPU has it. Both copies perform the
 //! same floating-point operations in the same order (no fused multiply-adds are requested), so the
-//! results do not depend on the CPU.
+//! results do not depend on the CPU. The same routines take their sizes through [`Dim`], so that
+//! `with_streams!` can instantiate them with the sizes of 2–32 streams as constants.
 
 /// `Σ a_i b_i` over the shorter of the two slices, with four partial sums.
 #[inline(always)]

@@ -28,12 +28,16 @@
 //!    every matrix entry is ≤ 1 and any optical thickness is stable — solved by block elimination
 //!    layer by layer (`2nn × 2nn` blocks with partial pivoting, [`bvp`]): `≈ 15 nn³` per interface
 //!    instead of `≈ 36 nn³` per layer for DISORT's band LU (kept in [`banded`] for its dense kernels);
-//!    systems of at most 16 unknowns (few streams) as one dense LU.
+//!    the ground rows are solved for the bottom layer first, so the last interface is one `2nn`
+//!    system with a single right-hand side; systems of at most 16 unknowns (few streams) as one
+//!    dense LU.
 //! 5. **Radiances at user angles and levels** by integrating the source function analytically
 //!    (closed forms in [`integrate`]); the levels may lie inside layers. The exponentials of every
 //!    segment are computed once per mode and shared by the fluxes, the boundary system and all user
 //!    directions, with `expm1` only where a difference of exponentials would cancel; a level at the
-//!    far boundary of a layer reuses the whole-layer integral.
+//!    far boundary of a layer reuses the whole-layer integral, and a level at a layer boundary takes
+//!    its exponentials from the whole layer's. Fluxes and mean intensity are linear in the column
+//!    amplitudes: each layer's columns get their hemispheric moments once, so a level costs `O(nn)`.
 //! 6. **Nakajima–Tanaka TMS + IMS** corrections ([`correction`]) so that radiances of forward-peaked
 //!    phase functions (aerosol, cloud) are accurate with few streams (`intensity_correction = false`
 //!    in the JSON input, or [`Solver::set_intensity_correction`], switches them off; DISORT 4's
@@ -53,7 +57,12 @@
 //! and several ground albedos share the layer solutions ([`Solver::solve_albedos`]). The routines that
 //! do the `O(nstr³)` work are compiled twice, for baseline x86-64 and for AVX2, and the AVX2 copy runs
 //! where the CPU has it ([`dense`]); both perform the same operations in the same order, so results do
-//! not depend on the CPU.
+//! not depend on the CPU. They are also instantiated with the matrix sizes as compile-time constants
+//! for 2–32 streams ([`dense::Dim`]: the inner loops of `nstr/2 ≤ 16` elements are then unrolled and
+//! lose most of their index arithmetic, which dominates at these sizes), again with identical results;
+//! the products of the eigenproblem run along whole rows of fixed length, and the homogeneous
+//! solutions are stored by direction, so the boundary columns and source amplitudes are row
+//! operations.
 //!
 //! # Speed (measured)
 //!
@@ -64,26 +73,31 @@
 //! streams, to cdisort's times). Ratio = cdisort time / chimes-rt time at the same
 //! streams; the errors against the 64-stream reference agree with cdisort's to the printed digits
 //! (same delta-M + TMS/IMS), so the equal-error ratio printed by the bench (cdisort's fastest run that
-//! is at least as accurate as ours) is the same-streams ratio. Previous version → this one:
+//! is at least as accurate as ours) is the same-streams ratio. The solver is reused between solves,
+//! as the atmosphere model does (one [`Solver`] per thread). Two versions ago → previous → this one
+//! (this one measured at a load average of 7 on the 2 cores):
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 | 2.2 / 2.1 → 3.9 / 3.9 |
-//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 | 2.1 / 2.0 → 2.8 / 2.9 |
-//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 | 1.8 / 1.8 → 2.3 / 2.2 |
-//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 | 1.7 / 1.6 → 2.2 / 2.3 |
+//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 4.6 / 5.0 | 2.2 / 2.1 → 3.9 / 3.9 → 3.9 / 4.0 |
+//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.4 / 3.6 | 2.1 / 2.0 → 2.8 / 2.9 → 3.0 / 3.1 |
+//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.4 / 3.3 | 1.8 / 1.8 → 2.3 / 2.2 → 2.5 / 2.5 |
+//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.5 / 3.4 | 1.7 / 1.6 → 2.2 / 2.3 → 2.7 / 2.6 |
 //!
-//! Own time per solve, fluxes + nadir: 4.2 → 2.2 µs (4 streams), 18.7 → 14.5 µs (16), 67 → 50 µs
-//! (32); full field at 32 streams 2.0 → 1.5 ms. Instruction counts (callgrind, `examples/rt_loop`,
-//! aerosol case, per solve, fluxes + nadir): 4 streams 54.5k → 36.7k, 8: 102k → 82k, 16: 276k →
-//! 226k, 32: 1.06M → 0.78M; full field 4 streams 747k → 574k, 32 streams 30.9M → 23.2M. The wall
-//! time fell more than the instruction count at few streams (the 257-term Legendre recurrences of
-//! the TMS, a serial dependency chain, are gone for Henyey–Greenstein layers). The 5× goal for
-//! fluxes + nadir is **not reached** (2.8–4.5×): at 32 streams what remains is the eigen-solver of
-//! the two layers (≈ 21 %), the boundary sweep (≈ 32 %, two `nn × nn` and one `2nn × 2nn` pivoted
-//! LU with `nn + 1` right-hand sides) and the rest of the eigen-solution (≈ 20 %); at 4 streams it
-//! is spread over the bookkeeping of tiny matrices, exponentials and the source integrals, none
-//! above 15 %.
+//! Own time per solve, fluxes + nadir (aerosol): 2.2 → 2.0 µs (4 streams), 5.3 → 4.7 µs (8),
+//! 14.8 → 12.3 µs (16), 50.9 → 45.9 µs (32). Instruction counts (callgrind, `examples/rt_loop`,
+//! aerosol case, per solve, fluxes + nadir), previous → this one: 4 streams 36.2k → 31.8k, 8: 80.3k
+//! → 64.0k, 16: 224k → 151k, 32: 778k → 590k; full field 4 streams 571k → 561k, 32 streams 23.1M →
+//! 17.5M. The wall time falls less than the instruction count: what was removed is mostly index
+//! arithmetic and bounds checks that ran in parallel with the floating-point work, and what remains
+//! is dominated by serial chains (the implicit-QL rotations with their square roots and divisions,
+//! the pivoted eliminations). The 5× goal for fluxes + nadir is **not reached** (3.3–3.6× at 8–32
+//! streams, 4.6–5.0× at 4). At 32 streams half of the instructions are the two layers' eigen-problems
+//! (the symmetric solver ≈ 25 %, forming `A`, `B`, `Lᵀ B L` and the solutions ≈ 25 %) and a quarter the
+//! boundary sweep. A secular-equation solver for the Rayleigh layer (diagonal minus a rank-2 update,
+//! `O(nn²)` per rank with Gu–Eisenstat eigenvectors) was tried and measured *more* instructions than
+//! the Householder + QL solver at 8–32 streams (its root iterations and the `n³` product of the two
+//! rank-1 steps), so it is not used.
 //!
 //! Numerical safeguards: conservative scattering uses the exact linear-in-τ pair (no dithering of the
 //! albedo) whenever `ω' = 1` or the smallest `k²` is at the eigen-solver's round-off level; the beam
