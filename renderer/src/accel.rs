@@ -1,10 +1,9 @@
 //! Ray queries against the scene triangles through an 8-wide compressed BVH (`obvhs` CWBVH). Triangles
-//! are stored in BVH order so the traversal indexes them directly. The traversal loops are obvhs's own
-//! (`traverse!` with its SIMD node test), compiled a second time with AVX2/POPCNT/LZCNT/BMI and picked at
-//! run time: the node-slot arithmetic is bit counting, which the x86-64 baseline lacks as instructions.
-use crate::dispatch::dispatch;
+//! are stored in BVH order so the traversal indexes them directly. The traversal kernels (one ray, or a
+//! packet of coherent rays) are in `traversal`.
 use crate::mesh::{Mesh, SurfaceKind};
-use glam::{DVec3, UVec2, Vec3A};
+use crate::traversal::{all_misses, closest_hit, closest_hits, misses_all};
+use glam::{DVec3, Vec3A};
 use obvhs::{
     BvhBuildParams,
     cwbvh::{CwBvh, builder::build_cwbvh_from_tris},
@@ -100,19 +99,71 @@ impl Accel {
         self.tris.is_empty()
     }
 
+    /// The traversal ray. Zero direction components get a reciprocal of ±1e25 instead of obvhs's ±1/ε
+    /// (`Ray::new`): with 1/ε the box test treats an axis-parallel ray (an orthographic nadir ray) as if
+    /// tilted by ε = 1.2e-7 and misses boxes whose side it passes within about t·ε (5e-5 m at t = 400 m) —
+    /// and the triangles inside, which the exact triangle test hits. 1e25 makes that band far smaller than
+    /// f32 coordinates resolve while all slab products stay finite (no 0·∞). Other rays are as obvhs
+    /// builds them.
     fn ray(origin: DVec3, dir: DVec3, tmax: f64) -> Ray {
-        Ray::new(
+        let d = Vec3A::new(dir.x as f32, dir.y as f32, dir.z as f32);
+        let mut ray = Ray::new(
             Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
-            Vec3A::new(dir.x as f32, dir.y as f32, dir.z as f32),
+            d,
             0.0,
             tmax as f32,
-        )
+        );
+        let exact = |c: f32, inv: f32| if c == 0.0 { 1e25 } else { inv };
+        ray.inv_direction = Vec3A::new(
+            exact(d.x, ray.inv_direction.x),
+            exact(d.y, ray.inv_direction.y),
+            exact(d.z, ray.inv_direction.z),
+        );
+        ray
     }
 
     /// Closest hit along origin + t·dir, 0 < t < tmax.
     pub fn closest(&self, origin: DVec3, dir: DVec3, tmax: f64) -> Option<Hit> {
         let ray = Self::ray(origin, dir, tmax);
-        let hit = closest_hit(&self.bvh, &self.tris, &ray);
+        self.hit_record(origin, dir, &ray, closest_hit(&self.bvh, &self.tris, &ray))
+    }
+
+    /// True when nothing lies on origin + t·dir for 0 < t < tmax (early-exit traversal).
+    pub fn unoccluded(&self, origin: DVec3, dir: DVec3, tmax: f64) -> bool {
+        misses_all(&self.bvh, &self.tris, &Self::ray(origin, dir, tmax))
+    }
+
+    /// [`Accel::closest`] for many (origin, unit direction) pairs with t < ∞, traced in packets of
+    /// coherent rays (same answers as one by one): `out` is cleared and gets one entry per ray.
+    pub fn closest_many(&self, rays: &[(DVec3, DVec3)], out: &mut Vec<Option<Hit>>) {
+        let r: Vec<Ray> = rays
+            .iter()
+            .map(|&(o, d)| Self::ray(o, d, f64::INFINITY))
+            .collect();
+        let mut hits = vec![RayHit::none(); r.len()];
+        closest_hits(&self.bvh, &self.tris, &r, &mut hits);
+        out.clear();
+        out.extend(
+            rays.iter()
+                .zip(r.iter().zip(&hits))
+                .map(|(&(o, d), (ray, h))| self.hit_record(o, d, ray, *h)),
+        );
+    }
+
+    /// [`Accel::unoccluded`] for many (origin, unit direction) pairs with t < ∞, traced in packets:
+    /// `out` is cleared and gets one entry per ray.
+    pub fn unoccluded_many(&self, rays: &[(DVec3, DVec3)], out: &mut Vec<bool>) {
+        let r: Vec<Ray> = rays
+            .iter()
+            .map(|&(o, d)| Self::ray(o, d, f64::INFINITY))
+            .collect();
+        out.clear();
+        out.resize(r.len(), false);
+        all_misses(&self.bvh, &self.tris, &r, out);
+    }
+
+    /// The hit record of a traversal result (None for a miss).
+    fn hit_record(&self, origin: DVec3, dir: DVec3, ray: &Ray, hit: RayHit) -> Option<Hit> {
         if !(hit.t < ray.tmax) {
             return None;
         }
@@ -129,51 +180,6 @@ impl Accel {
             kind: self.kinds[id],
         })
     }
-
-    /// True when nothing lies on origin + t·dir for 0 < t < tmax (early-exit traversal).
-    pub fn unoccluded(&self, origin: DVec3, dir: DVec3, tmax: f64) -> bool {
-        misses_all(&self.bvh, &self.tris, &Self::ray(origin, dir, tmax))
-    }
-}
-
-dispatch!(closest_hit, closest_hit_generic, ["avx2", "popcnt", "lzcnt", "bmi1"],
-    (bvh: &CwBvh, tris: &[RtTriangle], ray: &Ray) -> RayHit);
-dispatch!(misses_all, misses_all_generic, ["avx2", "popcnt", "lzcnt", "bmi1"],
-    (bvh: &CwBvh, tris: &[RtTriangle], ray: &Ray) -> bool);
-
-/// Closest-hit traversal (as `CwBvh::ray_traverse`, with the triangles in BVH order).
-#[inline(always)]
-fn closest_hit_generic(bvh: &CwBvh, tris: &[RtTriangle], ray: &Ray) -> RayHit {
-    let mut hit = RayHit::none();
-    let mut r = *ray;
-    let mut state = bvh.new_traversal(ray.direction);
-    let mut node;
-    obvhs::traverse!(bvh, node, state, node.intersect_ray(&r, state.oct_inv4), {
-        let t = tris[state.primitive_id as usize].intersect(&r);
-        if t < r.tmax {
-            hit.primitive_id = state.primitive_id;
-            hit.t = t;
-            r.tmax = t;
-        }
-    });
-    hit
-}
-
-/// Occlusion traversal that stops at the first hit (as `CwBvh::ray_traverse_miss`).
-#[inline(always)]
-fn misses_all_generic(bvh: &CwBvh, tris: &[RtTriangle], ray: &Ray) -> bool {
-    let mut state = bvh.new_traversal(ray.direction);
-    let mut node;
-    let mut miss = true;
-    'outer: {
-        obvhs::traverse!(bvh, node, state, node.intersect_ray(ray, state.oct_inv4), {
-            if tris[state.primitive_id as usize].intersect(ray) < ray.tmax {
-                miss = false;
-                break 'outer;
-            }
-        });
-    }
-    miss
 }
 
 /// Offset a hit point along its normal so secondary rays do not re-hit the same triangle.
@@ -237,11 +243,166 @@ mod tests {
                 .bvh
                 .ray_traverse_miss(ray, |r, id| tris[id].intersect(r));
             assert_eq!(accel.unoccluded(o, d, f64::INFINITY), want_miss);
-            assert_eq!(misses_all_generic(&accel.bvh, tris, &ray), want_miss);
+            assert_eq!(misses_all(&accel.bvh, tris, &ray), want_miss);
             blocked += usize::from(!want_miss);
         }
         assert!(
             hits > 1000 && blocked > 1000,
+            "{hits} hits, {blocked} blocked"
+        );
+    }
+
+    /// The packet kernels against obvhs's own one-ray traversal: coherent camera packets from one
+    /// perspective centre, shadow packets towards a high and a low sun from neighbouring surface points (many
+    /// occluded), and incoherent chunks with mixed octants. Each ray gets the reference's closest distance
+    /// bit for bit and its occlusion answer.
+    #[test]
+    fn packet_traversal_matches_obvhs_one_ray_traversal() {
+        let n = 40;
+        let heights = (0..n * n)
+            .map(|i| {
+                let (x, y) = ((i % n) as f64, (i / n) as f64);
+                3.0 * (x / 5.0).sin() * (y / 7.0).cos() + 0.5 * ((x + y) / 1.3).sin()
+            })
+            .collect();
+        let dem = HeightField {
+            nx: n,
+            ny: n,
+            gsd_m: 1.0,
+            heights_m: heights,
+        };
+        let accel = Accel::build_for_rendering(&Mesh::terrain(&dem, -5.0));
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
+        let check = |rays: &[(DVec3, DVec3)]| -> (usize, usize, usize) {
+            let (mut got, mut free) = (Vec::new(), Vec::new());
+            accel.closest_many(rays, &mut got);
+            accel.unoccluded_many(rays, &mut free);
+            let (mut hits, mut same_id, mut blocked) = (0, 0, 0);
+            for (k, &(o, d)) in rays.iter().enumerate() {
+                let ray = Accel::ray(o, d, f64::INFINITY);
+                let tris = &accel.tris;
+                let mut want = RayHit::none();
+                let want_hit = accel
+                    .bvh
+                    .ray_traverse(ray, &mut want, |r, id| tris[id].intersect(r));
+                assert_eq!(got[k].is_some(), want_hit, "ray {k}");
+                let one = closest_hit(&accel.bvh, tris, &ray);
+                assert_eq!(one.t.to_bits(), want.t.to_bits(), "one ray {k}: {o} {d}");
+                if let Some(h) = got[k] {
+                    hits += 1;
+                    assert_eq!((h.t as f32).to_bits(), want.t.to_bits(), "ray {k}");
+                    same_id += usize::from(
+                        h.kind == accel.kinds[want.primitive_id as usize]
+                            && h.normal
+                                .dot(accel.normals[want.primitive_id as usize])
+                                .abs()
+                                > 1.0 - 1e-12,
+                    );
+                }
+                let want_miss = accel
+                    .bvh
+                    .ray_traverse_miss(ray, |r, id| tris[id].intersect(r));
+                assert_eq!(free[k], want_miss, "ray {k}");
+                blocked += usize::from(!want_miss);
+            }
+            (hits, same_id, blocked)
+        };
+        // Camera packets: 8 rays through one 1-m footprint each, from 60 m above.
+        let eye = DVec3::new(0.0, 0.0, 60.0);
+        let mut camera = Vec::new();
+        for _ in 0..300 {
+            let (cx, cy) = (rng.random_range(-19.0..19.0), rng.random_range(-19.0..19.0));
+            for _ in 0..8 {
+                let g = DVec3::new(cx + rng.random::<f64>(), cy + rng.random::<f64>(), 0.0);
+                camera.push((eye, (g - eye).normalize()));
+            }
+        }
+        let (hits, same, _) = check(&camera);
+        assert!(
+            hits > 2000 && same + 2 >= hits,
+            "{hits} hits, {same} on the same triangle"
+        );
+        // Orthographic packets: parallel nadir rays (zero x and y direction components).
+        let ortho: Vec<(DVec3, DVec3)> = (0..2400)
+            .map(|_| {
+                let o = DVec3::new(
+                    rng.random_range(-19.0..19.0),
+                    rng.random_range(-19.0..19.0),
+                    30.0,
+                );
+                (o, DVec3::NEG_Z)
+            })
+            .collect();
+        let (hits, same, _) = check(&ortho);
+        assert!(
+            hits == ortho.len() && same + 2 >= hits,
+            "{hits} hits, {same} on the same triangle"
+        );
+        // Nadir rays from 400 m passing within 1e-4 m of the grid lines (where the sample-centred cells
+        // and the leaf boxes have their sides) hit the terrain, at the brute-force closest distance.
+        let near_lines: Vec<(DVec3, DVec3)> = (0..400)
+            .map(|k| {
+                let x = (k % 37) as f64 - 18.5 + rng.random_range(-1e-4..1e-4);
+                let y = rng.random_range(-19.0..19.0);
+                (DVec3::new(x, y, 400.0), DVec3::NEG_Z)
+            })
+            .collect();
+        let mut got = Vec::new();
+        accel.closest_many(&near_lines, &mut got);
+        for (k, &(o, d)) in near_lines.iter().enumerate() {
+            let ray = Accel::ray(o, d, f64::INFINITY);
+            let brute = accel
+                .tris
+                .iter()
+                .map(|t| t.intersect(&ray))
+                .fold(f32::INFINITY, f32::min);
+            let one = accel.closest(o, d, f64::INFINITY).map(|h| h.t as f32);
+            assert_eq!(one, Some(brute), "one ray {k}: {o}");
+            assert_eq!(
+                got[k].map(|h| h.t as f32),
+                Some(brute),
+                "packet ray {k}: {o}"
+            );
+        }
+        let mut points = Vec::new();
+        accel.closest_many(&camera, &mut points);
+        for zenith_deg in [30.0f64, 80.0] {
+            let sun = crate::sky::direction_from_angles(zenith_deg, 120.0);
+            let frame = crate::sampling::Frame::from_normal(sun);
+            let shadow: Vec<(DVec3, DVec3)> = points
+                .iter()
+                .flatten()
+                .map(|h| {
+                    let jitter = crate::sampling::uniform_cone(rng.random(), rng.random(), 0.99999);
+                    (offset_origin(h.point, h.normal), frame.to_world(jitter))
+                })
+                .collect();
+            let (_, _, blocked) = check(&shadow);
+            if zenith_deg > 45.0 {
+                assert!(
+                    blocked > 200 && blocked + 200 < shadow.len(),
+                    "{blocked} blocked"
+                );
+            }
+        }
+        let random: Vec<(DVec3, DVec3)> = (0..2000)
+            .map(|_| {
+                let o = DVec3::new(
+                    rng.random_range(-22.0..22.0),
+                    rng.random_range(-22.0..22.0),
+                    rng.random_range(0.0..12.0),
+                );
+                let d = DVec3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                );
+                (o, d.normalize())
+            })
+            .collect();
+        let (hits, _, blocked) = check(&random);
+        assert!(
+            hits > 500 && blocked > 500,
             "{hits} hits, {blocked} blocked"
         );
     }

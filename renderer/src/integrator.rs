@@ -104,7 +104,57 @@ impl PrimaryAux {
     }
 }
 
+/// The sun's next-event sample at a path's first vertex, drawn and its shadow ray traced ahead of
+/// [`Scene::shade_surface`] (the renderer traces the shadow rays of a pixel's samples as packets).
+#[derive(Debug, Clone, Copy)]
+pub struct SunSample {
+    /// Direction drawn on the solar disc (scene frame).
+    pub wi_w: DVec3,
+    /// Whether the shadow ray reached the sun (false when none was needed).
+    pub visible: bool,
+}
+
 impl Scene {
+    /// Draw a direction on the solar disc for next-event estimation at a vertex with local `frame`,
+    /// outgoing local direction `wo` and `brdf`: (world direction, local direction, BRDF lobe weights).
+    /// The weights are zero when the direction lies below the surface or the BRDF reflects none of it;
+    /// otherwise a shadow ray is needed.
+    #[inline]
+    pub fn sun_next_event(
+        &self,
+        frame: &Frame,
+        wo: DVec3,
+        brdf: crate::brdf::Brdf,
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> (DVec3, DVec3, LobeWeights) {
+        let wi_w = self.sun.sample(rng.random(), rng.random());
+        let wi = frame.to_local(wi_w);
+        (wi_w, wi, self.sun_reflection(brdf, wo, wi))
+    }
+
+    /// BRDF lobe weights towards a local sun direction (zero below the surface).
+    #[inline]
+    fn sun_reflection(&self, brdf: crate::brdf::Brdf, wo: DVec3, wi: DVec3) -> LobeWeights {
+        if wi.z > 0.0 {
+            brdf.eval(wo, wi)
+        } else {
+            LobeWeights::ZERO
+        }
+    }
+
+    /// The first-vertex sun sample of a camera ray `dir` hitting at `hit`: (direction, shadow ray needed).
+    pub fn first_sun_sample(
+        &self,
+        hit: &Hit,
+        dir: DVec3,
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> (DVec3, bool) {
+        let (_, brdf) = self.material_at(hit);
+        let frame = Frame::from_normal(hit.normal);
+        let (wi_w, _, f) = self.sun_next_event(&frame, frame.to_local(-dir), brdf, rng);
+        (wi_w, !f.is_zero())
+    }
+
     /// Reflectance source and BRDF at a hit.
     #[inline]
     pub fn material_at(&self, hit: &Hit) -> (ReflectanceRef, crate::brdf::Brdf) {
@@ -133,6 +183,7 @@ impl Scene {
         acc: &mut [f64],
         counts: &mut RayCounts,
         mut aux: Option<&mut PrimaryAux>,
+        first_sun: Option<SunSample>,
     ) {
         let Scratch {
             throughput,
@@ -175,21 +226,35 @@ impl Scene {
             // Next-event estimation: the solar disc. Diffuse vertices take the sun from here alone; glossy
             // ones weight it against the continuation ray's mixture (power heuristic). Its contribution is
             // added together with the sky's below (one pass over the bands).
-            let wi_w = self.sun.sample(rng.random(), rng.random());
-            let wi = frame.to_local(wi_w);
+            // The first vertex's sample and shadow ray may have been traced ahead (`first_sun`).
+            let (wi_w, wi, f, traced) = match (depth, first_sun) {
+                (0, Some(s)) => {
+                    let wi = frame.to_local(s.wi_w);
+                    (
+                        s.wi_w,
+                        wi,
+                        self.sun_reflection(brdf, wo, wi),
+                        Some(s.visible),
+                    )
+                }
+                _ => {
+                    let (wi_w, wi, f) = self.sun_next_event(&frame, wo, brdf, rng);
+                    (wi_w, wi, f, None)
+                }
+            };
             let mut sun_term = LobeWeights::ZERO;
-            if wi.z > 0.0 {
-                let f = brdf.eval(wo, wi);
-                if !f.is_zero() {
+            if !f.is_zero() {
+                let visible = traced.unwrap_or_else(|| {
                     counts.shadow += 1;
-                    if self.accel.unoccluded(origin, wi_w, f64::INFINITY) {
-                        let w = if diffuse {
-                            1.0
-                        } else {
-                            power_heuristic(self.sun.pdf(), mixture_pdf(wi, cell_of(wi_w), wi_w.z))
-                        };
-                        sun_term = f.scaled(wi.z * w);
-                    }
+                    self.accel.unoccluded(origin, wi_w, f64::INFINITY)
+                });
+                if visible {
+                    let w = if diffuse {
+                        1.0
+                    } else {
+                        power_heuristic(self.sun.pdf(), mixture_pdf(wi, cell_of(wi_w), wi_w.z))
+                    };
+                    sun_term = f.scaled(wi.z * w);
                 }
             }
             if depth == 0 {

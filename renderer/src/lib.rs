@@ -3,10 +3,10 @@
 //! of the `chimes` crate: the caller hands it plain spectral and geometric types — a band count, per-band
 //! atmosphere arrays, a sky radiance map, band-resampled material reflectances and a DEM grid.
 //!
-//! Module map: `mesh` (DEM → triangles), `accel` (CWBVH queries), `surface` + `brdf` (materials),
-//! `sky` (sun and sky dome), `integrator` (surface paths), `volume` + `phase` (scattering air column),
-//! `atmosphere` + `adjacency` + `background` + `neighbourhood` + `fft` (ground → sensor path),
-//! `camera` (sensor), `render` (tiles, threads, streaming).
+//! Module map: `mesh` (DEM → triangles), `accel` (CWBVH queries) + `traversal` (one-ray and packet
+//! kernels), `surface` + `brdf` (materials), `sky` (sun and sky dome), `integrator` (surface paths),
+//! `volume` + `phase` (scattering air column), `atmosphere` + `adjacency` + `background` +
+//! `neighbourhood` + `fft` (ground → sensor path), `camera` (sensor), `render` (tiles, threads, streaming).
 pub mod accel;
 pub mod adjacency;
 pub mod atmosphere;
@@ -26,6 +26,7 @@ pub mod scene;
 pub mod sky;
 pub mod spectrum;
 pub mod surface;
+pub mod traversal;
 pub mod volume;
 
 pub use adjacency::{Adjacency, Interpolation, RangeLaw, VolumetricSettings};

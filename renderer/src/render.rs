@@ -4,12 +4,14 @@
 //! surface-leaving radiance and the adjacency model (see `adjacency`), or traced through the air
 //! (`volumetric`).
 use crate::RenderError;
+use crate::accel::Hit;
 use crate::adjacency::Adjacency;
 use crate::background::Background;
 use crate::camera::{Camera, PixelFilter, Projection, gaussian_pair};
-use crate::integrator::{PathSettings, PrimaryAux, RayCounts, Scratch, SkySampling};
+use crate::integrator::{PathSettings, PrimaryAux, RayCounts, Scratch, SkySampling, SunSample};
 use crate::sampling::{PixelSampler, mix_seed};
 use crate::scene::Scene;
+use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
@@ -283,6 +285,12 @@ struct PixelContext {
     scratch: Scratch,
     positions: Vec<(f64, f64)>,
     perm: Vec<usize>,
+    /// The pixel's camera rays, their hits, first-vertex sun samples, shadow rays and their answers.
+    rays: Vec<(DVec3, DVec3)>,
+    hits: Vec<Option<Hit>>,
+    sun: Vec<(DVec3, bool)>,
+    shadow_rays: Vec<(DVec3, DVec3)>,
+    visible: Vec<bool>,
 }
 
 impl PixelContext {
@@ -294,6 +302,11 @@ impl PixelContext {
             scratch: Scratch::new(nb),
             positions: Vec::new(),
             perm: Vec::new(),
+            rays: Vec::new(),
+            hits: Vec::new(),
+            sun: Vec::new(),
+            shadow_rays: Vec::new(),
+            visible: Vec::new(),
         }
     }
 
@@ -326,6 +339,9 @@ impl PixelContext {
         let mut aux_sum = [0.0f64; 5];
         let (mut dop_num, mut dop_den) = (0.0f64, 0.0f64);
         let mut hits = 0usize;
+        // The camera rays of all samples first, then their first-vertex sun samples: both are traced as
+        // packets of coherent rays (one perspective centre; parallel rays towards the sun).
+        self.rays.clear();
         for k in 0..n {
             let u = self.positions[k];
             let (mut dx, mut dy) = settings.filter.offset(u);
@@ -334,8 +350,12 @@ impl PixelContext {
                 dx += px;
                 dy += py;
             }
-            let (o, d) = camera.ray(col as f64 + 0.5 + dx, row as f64 + 0.5 + dy);
-            if let (Some(orders), Some(slab)) = (volumetric, &scene.slab) {
+            self.rays
+                .push(camera.ray(col as f64 + 0.5 + dx, row as f64 + 0.5 + dy));
+        }
+        counts.camera += n as u64;
+        if let (Some(orders), Some(slab)) = (volumetric, &scene.slab) {
+            for &(o, d) in &self.rays {
                 scene.trace_volumetric(
                     slab,
                     o,
@@ -347,37 +367,61 @@ impl PixelContext {
                     &mut self.surface,
                     counts,
                 );
-                counts.camera += 1;
-                continue;
             }
-            counts.camera += 1;
-            match scene.accel.closest(o, d, f64::INFINITY) {
-                None => {
-                    crate::spectrum::add_scaled(&mut self.surface, 1.0, &scene.outside_radiance)
-                }
-                Some(hit) => {
-                    let mut pa = PrimaryAux::default();
-                    let want_aux = aux.is_some();
-                    scene.shade_surface(
-                        hit,
-                        d,
-                        false,
-                        path,
-                        &mut rng,
-                        &mut self.scratch,
-                        &mut self.surface,
-                        counts,
-                        want_aux.then_some(&mut pa),
-                    );
-                    if want_aux {
-                        hits += 1;
-                        aux_sum[0] += pa.sky_visible;
-                        aux_sum[1] += pa.sun_visible;
-                        aux_sum[2] += hit.point.z + scene.z0_m;
-                        aux_sum[3] += pa.cos_incidence;
-                        dop_num += pa.sky_dop_weighted;
-                        dop_den += pa.sky_weight;
+        } else {
+            scene.accel.closest_many(&self.rays, &mut self.hits);
+            self.sun.clear();
+            self.shadow_rays.clear();
+            for (hit, &(_, d)) in self.hits.iter().zip(&self.rays) {
+                if let Some(h) = hit {
+                    let (wi_w, needed) = scene.first_sun_sample(h, d, &mut rng);
+                    self.sun.push((wi_w, needed));
+                    if needed {
+                        self.shadow_rays
+                            .push((crate::accel::offset_origin(h.point, h.normal), wi_w));
                     }
+                }
+            }
+            counts.shadow += self.shadow_rays.len() as u64;
+            scene
+                .accel
+                .unoccluded_many(&self.shadow_rays, &mut self.visible);
+            let (mut next_sun, mut next_ray) = (0, 0);
+            for (k, hit) in self.hits.iter().enumerate() {
+                let d = self.rays[k].1;
+                let Some(hit) = *hit else {
+                    crate::spectrum::add_scaled(&mut self.surface, 1.0, &scene.outside_radiance);
+                    continue;
+                };
+                let (wi_w, needed) = self.sun[next_sun];
+                next_sun += 1;
+                let sun = SunSample {
+                    wi_w,
+                    visible: needed && self.visible[next_ray],
+                };
+                next_ray += usize::from(needed);
+                let mut pa = PrimaryAux::default();
+                let want_aux = aux.is_some();
+                scene.shade_surface(
+                    hit,
+                    d,
+                    false,
+                    path,
+                    &mut rng,
+                    &mut self.scratch,
+                    &mut self.surface,
+                    counts,
+                    want_aux.then_some(&mut pa),
+                    Some(sun),
+                );
+                if want_aux {
+                    hits += 1;
+                    aux_sum[0] += pa.sky_visible;
+                    aux_sum[1] += pa.sun_visible;
+                    aux_sum[2] += hit.point.z + scene.z0_m;
+                    aux_sum[3] += pa.cos_incidence;
+                    dop_num += pa.sky_dop_weighted;
+                    dop_den += pa.sky_weight;
                 }
             }
         }

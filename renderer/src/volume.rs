@@ -150,9 +150,9 @@ impl Scene {
                     }
                 }
                 match hit {
-                    Some(h) => {
-                        self.shade_surface(h, dir, true, settings, rng, scratch, acc, counts, None)
-                    }
+                    Some(h) => self.shade_surface(
+                        h, dir, true, settings, rng, scratch, acc, counts, None, None,
+                    ),
                     None => {
                         if dir.z > 0.0 {
                             // Escaped upwards: the sky dome above the slab (phase-sampled, MIS vs sky NEE).

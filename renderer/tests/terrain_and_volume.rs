@@ -74,7 +74,9 @@ fn v_valley_sky_view_factor_and_shadowing_match_analytic_values() {
     input.sky = None;
     input.sensor_altitude_m = 400.0;
     let scene = Scene::build(input).unwrap();
-    let mut s = RenderSettings::new(64, 64, 1.0, 64);
+    // 256 spp: the west-wall bound below allows ~4 of the rare escaping rays per column (each adds
+    // ≈ 0.013); at 64 spp a column's count is Poisson with mean ≈ 1 and exceeds it for some seeds.
+    let mut s = RenderSettings::new(64, 64, 1.0, 256);
     s.projection = Projection::Orthographic;
     s.max_bounces = 0;
     s.aux = true;
