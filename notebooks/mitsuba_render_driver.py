@@ -52,6 +52,7 @@ def main() -> int:
     ap.add_argument("--spp", type=int, default=16)
     ap.add_argument("--threads", type=int, default=0, help="0 = all")
     ap.add_argument("--max-depth", type=int, default=5, help="Mitsuba max_depth (5 = 3 bounces after direct)")
+    ap.add_argument("--rr-depth", type=int, default=2, help="Mitsuba rr_depth (Russian roulette from this depth)")
     ap.add_argument("--sun-zenith", type=float, default=37.5, help="deg")
     ap.add_argument("--sun-azimuth", type=float, default=199.88, help="deg clockwise from north (+y)")
     ap.add_argument("--sun-irradiance", type=float, default=1000.0, help="on a plane normal to the beam")
@@ -75,7 +76,7 @@ def main() -> int:
     scene = mi.load_dict(
         {
             "type": "scene",
-            "integrator": {"type": "path", "max_depth": args.max_depth, "rr_depth": 2},
+            "integrator": {"type": "path", "max_depth": args.max_depth, "rr_depth": args.rr_depth},
             "sensor": {
                 "type": "perspective",
                 "fov": fov,
@@ -113,6 +114,8 @@ def main() -> int:
         json.dumps(
             {
                 "mitsuba": mi.__version__,
+                "max_depth": args.max_depth,
+                "rr_depth": args.rr_depth,
                 "variant": mi.variant(),
                 "triangles": int(faces.shape[0]),
                 "threads": int(dr.thread_count()),

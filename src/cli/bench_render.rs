@@ -344,11 +344,12 @@ fn peer_row(
     samples: u64,
     wall_s: f64,
     cpu_s: f64,
+    rays_per_sample: &str,
     peak_rss_mb: f64,
 ) -> (f64, f64) {
     let rate = (samples as f64 / wall_s, samples as f64 / cpu_s.max(1e-9));
     println!(
-        "| {renderer} | {threads} | {wall_s:.2} | {cpu_s:.2} | {:.0} | {:.0} | {peak_rss_mb:.0} |",
+        "| {renderer} | {threads} | {wall_s:.2} | {cpu_s:.2} | {:.0} | {:.0} | {rays_per_sample} | {peak_rss_mb:.0} |",
         rate.0, rate.1
     );
     rate
@@ -364,6 +365,8 @@ struct PeerTiming {
     wall_s: f64,
     cpu_s: f64,
     peak_rss_mb: f64,
+    max_depth: u32,
+    rr_depth: u32,
 }
 
 /// Write one array as `.npy`, atomically.
@@ -398,6 +401,9 @@ fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
     write_npy(&positions, &pos_path)?;
     write_npy(&faces, &face_path)?;
     let s = RenderSettings::new(args.size, args.size, 0.7, args.spp);
+    // Mitsuba's max_depth counts path segments: the camera segment, then one per vertex that takes
+    // next-event estimation; chimes's max_bounces counts the vertices after the first.
+    let (max_depth, rr_depth) = (s.max_bounces + 2, s.rr_depth);
     let mu_s = 37.5f64.to_radians().cos();
     println!(
         "\npeer: the same {}-triangle terrain, {}×{} px at {} spp, one Lambertian material (ρ = {PEER_REFLECTANCE}), \
@@ -408,12 +414,32 @@ fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
         args.spp,
         args.bands
     );
-    println!("| renderer | threads | wall s | CPU s | samples/s | samples/CPU-s | peak RSS MB |");
-    println!("|---|---|---|---|---|---|---|");
+    println!(
+        "same work per sample: {} surface vertices with next-event estimation at most (chimes max_bounces {} \
+         = Mitsuba path max_depth {max_depth}); Russian roulette after vertex {rr_depth} with q = min(max \
+         throughput, 0.95) in both (rr_depth {rr_depth}); per vertex one shadow ray (chimes: the sun, skipped \
+         when the surface faces away; Mitsuba: one sampled emitter) and one continuation ray (chimes: sky or \
+         cosine mixture; Mitsuba: BSDF sample); one camera ray per sample; box filter, {} spp, the same image",
+        s.max_bounces + 1,
+        s.max_bounces,
+        args.spp
+    );
+    println!(
+        "| renderer | threads | wall s | CPU s | samples/s | samples/CPU-s | rays/sample | peak RSS MB |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for &n in threads {
         let c = time_render(&scene, &s, n)?;
-        let c_rate = peer_row("chimes", n, c.samples, c.wall_s, c.cpu_s, peak_rss_mb());
+        let c_rate = peer_row(
+            "chimes",
+            n,
+            c.samples,
+            c.wall_s,
+            c.cpu_s,
+            &format!("{:.2}", c.rays as f64 / c.samples as f64),
+            peak_rss_mb(),
+        );
         let out = std::process::Command::new(&args.python)
             .arg(&args.peer_driver)
             .args(["--positions", &pos_path.to_string_lossy()])
@@ -428,6 +454,8 @@ fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
             .args(["--sensor-z", &scene.sensor_z().to_string()])
             .args(["--focus-z", &scene.focus_z.to_string()])
             .args(["--threads", &n.to_string()])
+            .args(["--max-depth", &max_depth.to_string()])
+            .args(["--rr-depth", &rr_depth.to_string()])
             .args(["--sun-zenith", "37.5", "--sun-azimuth", "199.88"])
             .args(["--sun-irradiance", &(1500.0 * 0.8 / mu_s).to_string()])
             .args(["--sky-radiance", &PEER_SKY_RADIANCE.to_string()])
@@ -454,12 +482,20 @@ fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
                 break;
             }
         };
+        if (peer.max_depth, peer.rr_depth) != (max_depth, rr_depth) {
+            anyhow::bail!(
+                "Mitsuba ran max_depth {} rr_depth {}, expected {max_depth} {rr_depth}",
+                peer.max_depth,
+                peer.rr_depth
+            );
+        }
         let p_rate = peer_row(
             &format!("Mitsuba {} ({} triangles)", peer.mitsuba, peer.triangles),
             peer.threads,
             peer.samples,
             peer.wall_s,
             peer.cpu_s,
+            "not counted",
             peer.peak_rss_mb,
         );
         rows.push((n, c_rate.1 / p_rate.1, c_rate.0 / p_rate.0));
