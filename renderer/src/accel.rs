@@ -194,10 +194,8 @@ mod tests {
     use crate::mesh::HeightField;
     use rand::{RngExt, SeedableRng};
 
-    /// Our dispatched traversal loops against obvhs's own `ray_traverse` / `ray_traverse_miss` on the same
-    /// BVH: the same hits (triangle and distance, bit for bit) and the same occlusion answers.
-    #[test]
-    fn dispatched_traversal_matches_obvhs_reference_traversal() {
+    /// A 40 × 40 m rolling terrain, 1-m samples, 1.5–9 m high.
+    fn rolling_terrain() -> Accel {
         let n = 40;
         let heights = (0..n * n)
             .map(|i| {
@@ -211,7 +209,14 @@ mod tests {
             gsd_m: 1.0,
             heights_m: heights,
         };
-        let accel = Accel::build_for_rendering(&Mesh::terrain(&dem, -5.0));
+        Accel::build_for_rendering(&Mesh::terrain(&dem, -5.0))
+    }
+
+    /// Our dispatched traversal loops against obvhs's own `ray_traverse` / `ray_traverse_miss` on the same
+    /// BVH: the same hits (triangle and distance, bit for bit) and the same occlusion answers.
+    #[test]
+    fn dispatched_traversal_matches_obvhs_reference_traversal() {
+        let accel = rolling_terrain();
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
         let (mut hits, mut blocked) = (0, 0);
         for _ in 0..4000 {
@@ -258,20 +263,7 @@ mod tests {
     /// bit for bit and its occlusion answer.
     #[test]
     fn packet_traversal_matches_obvhs_one_ray_traversal() {
-        let n = 40;
-        let heights = (0..n * n)
-            .map(|i| {
-                let (x, y) = ((i % n) as f64, (i / n) as f64);
-                3.0 * (x / 5.0).sin() * (y / 7.0).cos() + 0.5 * ((x + y) / 1.3).sin()
-            })
-            .collect();
-        let dem = HeightField {
-            nx: n,
-            ny: n,
-            gsd_m: 1.0,
-            heights_m: heights,
-        };
-        let accel = Accel::build_for_rendering(&Mesh::terrain(&dem, -5.0));
+        let accel = rolling_terrain();
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
         let check = |rays: &[(DVec3, DVec3)]| -> (usize, usize, usize) {
             let (mut got, mut free) = (Vec::new(), Vec::new());
