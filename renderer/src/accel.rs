@@ -194,7 +194,7 @@ mod tests {
     use crate::mesh::HeightField;
     use rand::{RngExt, SeedableRng};
 
-    /// A 40 × 40 m rolling terrain, 1-m samples, 1.5–9 m high.
+    /// A 40 × 40 m rolling terrain, 1-m samples, 1.5–8.5 m high.
     fn rolling_terrain() -> Accel {
         let n = 40;
         let heights = (0..n * n)
