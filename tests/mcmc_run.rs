@@ -115,3 +115,24 @@ fn covariance_ball_has_the_given_covariance() {
     let w = chimes::mcmc::ensemble::ball_from_covariance(&c, &cov, 20, 2, |p| p[0] > 1.0).unwrap();
     assert!(w.iter().all(|p| p[0] > 1.0));
 }
+
+#[test]
+fn covariance_ball_on_a_prior_bound_along_a_degenerate_valley() {
+    // The demo's (Cw, R) fit can end on the Cw bound with a covariance running along the Cw·R valley far
+    // past the prior box (eq. 25); walkers must still be placed, inside the box, and spread out.
+    // The numbers of `chimes demo --quick`'s fit.json (standard errors 45 g/m3 and 1.4 km, correlation
+    // −0.99999997), where walker 2 could not be placed in 1000 draws.
+    let centre = [0.25, 0.00787];
+    let (sd_cw, sd_r) = (45.47, 1.431);
+    let rho = -0.99999997;
+    let cov = vec![
+        vec![sd_cw * sd_cw, rho * sd_cw * sd_r],
+        vec![rho * sd_cw * sd_r, sd_r * sd_r],
+    ];
+    let inside = |p: &[f64]| (0.01..=0.25).contains(&p[0]) && (0.001..=0.04).contains(&p[1]);
+    let w = chimes::mcmc::ensemble::ball_from_covariance(&centre, &cov, 16, 3, inside).unwrap();
+    assert_eq!(w.len(), 16);
+    assert!(w.iter().all(|p| inside(p)));
+    let spread = w.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+    assert!(spread < 0.249, "walkers collapsed onto the centre: min Cw {spread}");
+}

@@ -377,7 +377,7 @@ where
     }
 }
 
-/// Walkers in a small Gaussian ball (standard deviation `scale[d]` in parameter `d`) around `centre`, redrawn (up to 1000 times per walker) until `accept` holds, e.g. inside the prior box.
+/// Walkers in a small Gaussian ball (standard deviation `scale[d]` in parameter `d`) around `centre`, redrawn (up to 1000 times per walker, the ball halved after every 100 rejections) until `accept` holds, e.g. inside the prior box.
 pub fn ball_around(
     centre: &[f64],
     scale: &[f64],
@@ -385,11 +385,11 @@ pub fn ball_around(
     seed: u64,
     accept: impl Fn(&[f64]) -> bool,
 ) -> Result<Vec<Vec<f64>>> {
-    place_walkers(centre, n_walkers, seed, 3, accept, |rng| {
+    place_walkers(centre, n_walkers, seed, 3, accept, |rng, shrink| {
         centre
             .iter()
             .zip(scale)
-            .map(|(&c, &s)| c + s * standard_normal(rng))
+            .map(|(&c, &s)| c + shrink * s * standard_normal(rng))
             .collect()
     })
 }
@@ -400,21 +400,24 @@ fn standard_normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
     <StandardNormal as Distribution<f64>>::sample(&StandardNormal, rng)
 }
 
-/// `n_walkers` start points from `draw`, each walker on its own seeded stream (`stream` tells the
-/// initialisers apart), redrawn up to 1000 times until `accept` holds.
+/// `n_walkers` start points from `draw(rng, shrink)`, each walker on its own seeded stream (`stream` tells
+/// the initialisers apart), redrawn up to 1000 times until `accept` holds. `shrink` (the factor on the
+/// ball's spread) starts at 1 and halves after every 100 rejections: a fit optimum on a prior bound, with
+/// a covariance that runs along a degenerate valley far past the box (Cw·R of eq. 25), still gets its
+/// walkers, closer in.
 fn place_walkers(
     centre: &[f64],
     n_walkers: usize,
     seed: u64,
     stream: u64,
     accept: impl Fn(&[f64]) -> bool,
-    draw: impl Fn(&mut Xoshiro256PlusPlus) -> Vec<f64>,
+    draw: impl Fn(&mut Xoshiro256PlusPlus, f64) -> Vec<f64>,
 ) -> Result<Vec<Vec<f64>>> {
     (0..n_walkers)
         .map(|w| {
             let mut rng = stream_rng(seed, u64::MAX, stream, w as u64);
-            for _ in 0..1000 {
-                let p = draw(&mut rng);
+            for attempt in 0..1000 {
+                let p = draw(&mut rng, 0.5f64.powi(attempt / 100));
                 if accept(&p) {
                     return Ok(p);
                 }
@@ -456,10 +459,10 @@ pub fn ball_from_covariance(
     let l = nalgebra::DMatrix::from_fn(d, d, |i, k| {
         eig.eigenvectors[(i, k)] * eig.eigenvalues[k].max(0.0).sqrt()
     });
-    place_walkers(centre, n_walkers, seed, 5, accept, |rng| {
+    place_walkers(centre, n_walkers, seed, 5, accept, |rng, shrink| {
         let z: Vec<f64> = (0..d).map(|_| standard_normal(rng)).collect();
         (0..d)
-            .map(|i| centre[i] + (0..d).map(|k| l[(i, k)] * z[k]).sum::<f64>())
+            .map(|i| centre[i] + shrink * (0..d).map(|k| l[(i, k)] * z[k]).sum::<f64>())
             .collect()
     })
 }
