@@ -134,5 +134,8 @@ fn covariance_ball_on_a_prior_bound_along_a_degenerate_valley() {
     assert_eq!(w.len(), 16);
     assert!(w.iter().all(|p| inside(p)));
     let spread = w.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
-    assert!(spread < 0.249, "walkers collapsed onto the centre: min Cw {spread}");
+    assert!(
+        spread < 0.249,
+        "walkers collapsed onto the centre: min Cw {spread}"
+    );
 }

@@ -2,8 +2,10 @@
 //! embedded atmosphere model, with a liquid-water cloud inside the ground–sensor column (as in `chimes
 //! demo`): every band, 400–800 nm, must give the band-level eq. 11 of `BandAtmosphere::radiance_homogeneous`
 //! (path radiance, T_up direct + diffuse, spherical albedo) — `none`/`boaem` within the Monte Carlo error,
-//! `volumetric` within the MC error plus the documented 3 % of its single-column approximation (the sky at
-//! the column top is the model's ground-level sky). The volumetric estimate must also converge with spp.
+//! `volumetric` (128 spp) within the MC error plus 1 % for its homogeneous-slab approximation (measured at
+//! 256 spp: +0.3…+0.5 % ± 0.2 %, 414–800 nm; it was +1.8…+2.5 % while the column top was lit with the
+//! ground-level sky instead of the 1-D model's sky at the sensor level). The volumetric estimate must also
+//! converge with spp.
 use chimes::atmosphere::{AtmosphereConfig, AtmosphereModel};
 use chimes::band_atmosphere::BandAtmosphere;
 use chimes::bands::BandSet;
@@ -119,9 +121,19 @@ fn flat_ground_agrees_with_eq11_in_every_adjacency_mode() {
     let want: Vec<f64> = (0..bands.len())
         .map(|b| band_atm.radiance_homogeneous(b, RHO))
         .collect();
-    for (adjacency, model_tol) in [("none", 2e-4), ("boaem", 2e-4), ("volumetric", 0.03)] {
-        let got = render(dir.path(), adjacency, 16, 3);
+    for (adjacency, model_tol) in [("none", 2e-4), ("boaem", 2e-4), ("volumetric", 0.01)] {
+        let got = render(
+            dir.path(),
+            adjacency,
+            if adjacency == "volumetric" { 128 } else { 16 },
+            3,
+        );
         for (b, &(mean, se)) in got.iter().enumerate() {
+            println!(
+                "{adjacency:<10} band {b:>2}: render/eq.11 − 1 = {:+.4} ± {:.4}",
+                mean / want[b] - 1.0,
+                se / want[b]
+            );
             assert!(
                 (mean - want[b]).abs() < 4.0 * se + model_tol * want[b],
                 "{adjacency} band {b}: {mean} ± {se} vs eq. 11 {}",

@@ -155,7 +155,10 @@ impl Scene {
             .map(|b| atm.flat_ground_radiance(b, mean_albedo[b], mean_albedo[b]))
             .collect();
         let top_z = input.sensor_altitude_m - z0;
-        let slab = input.slab.map(|s| Slab::new(s, top_z, nb)).transpose()?;
+        let slab = input
+            .slab
+            .map(|s| Slab::new(s, top_z, nb, &mean_albedo, &atm.spherical_albedo))
+            .transpose()?;
         Ok(Self {
             bands: nb,
             accel,

@@ -303,6 +303,35 @@ impl SkyDome {
         self.rebuild_distribution();
     }
 
+    /// Add `other · factor[b]` cell by cell (both domes on the same grid); the degree of polarisation is
+    /// dropped, since the sum's is unknown.
+    pub fn add_dome_scaled(&mut self, other: &SkyDome, factor: &[f64]) -> Result<(), RenderError> {
+        if other.bands != self.bands
+            || other.n_azimuth != self.n_azimuth
+            || other.mu_edges != self.mu_edges
+            || factor.len() != self.bands
+        {
+            return Err(RenderError::invalid(
+                "sky",
+                "domes to add need the same grid and band count",
+            ));
+        }
+        let nb = self.bands;
+        for (own, add) in self
+            .radiance
+            .chunks_exact_mut(nb)
+            .zip(other.radiance.chunks_exact(nb))
+        {
+            for b in 0..nb {
+                own[b] = (own[b] + add[b] * factor[b]).max(0.0);
+            }
+        }
+        self.dop = None;
+        self.dop_cell = vec![0.0; self.cells()];
+        self.rebuild_distribution();
+        Ok(())
+    }
+
     /// Cell index of an upward direction (`dir.z > 0`).
     pub fn cell_of(&self, dir: DVec3) -> usize {
         let mu = dir.z.clamp(0.0, 1.0);

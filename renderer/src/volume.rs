@@ -9,23 +9,20 @@
 //! What is modelled where: the sensor looks down, so all path radiance comes from the column between the
 //! ground and the sensor, which this mode scatters explicitly (orders up to `max_scatter_orders`); the 1-D
 //! model supplies only the illumination entering the column — the solar beam at its top and, as the sky at
-//! its top, the model's *ground-level* sky dome — and the irradiance of the ground. The column's optics
-//! (`chimes::scene::atmosphere::slab`) hold the part of a cloud below the sensor with its Mie ω and g (a
-//! cloud inside the column treated with the aerosol/Rayleigh g once made this mode ~26 % too bright at
-//! 414 nm). Expected agreement on a flat homogeneous ground with eq. 11: within ~2–3 %, tested in
-//! `tests/render_volumetric_flat.rs`; the estimate is unbiased in spp (error ∝ 1/√spp).
+//! its top, the model's downwelling sky *at the sensor level* ([`SlabSky`]: black ground plus the
+//! ground-coupled increment for the scene's mean albedo, so it holds the light of the air above the sensor
+//! only) — and the irradiance of the ground. The column's optics (`chimes::scene::atmosphere::slab`) hold
+//! the part of a cloud below the sensor with its Mie ω and g (a cloud inside the column treated with the
+//! aerosol/Rayleigh g once made this mode ~26 % too bright at 414 nm). Agreement on a flat homogeneous ground
+//! with eq. 11 (`tests/render_volumetric_flat.rs`, cloud below the sensor, ρ = 0.3, 256 spp): +0.3…+0.5 %
+//! ± 0.2 % at 414–800 nm; the estimate is unbiased in spp (error ∝ 1/√spp).
 //!
-//! Cause of that residual (measured on the test's scene at 256 spp, ρ = 0.3: +2.5 % at 414 nm falling to
-//! +1.8 % at 800 nm): the column's path radiance. Over a black ground the slab gives 26 % (414 nm) to 47 %
-//! (800 nm) more path radiance than the model's Lp, and that surplus is 40–87 % of the part driven by the
-//! sky entering at the top — the ground-level sky, which already holds the column's own diffuse light
-//! (Rayleigh and aerosol below the sensor and, above all, the cloud, whose forward-scattered sun makes up
-//! most of the red/NIR sky). With the cloud moved above the sensor the residual drops to +0.3 % at 800 nm
-//! (+1.45 % at 414 nm, where the column's Rayleigh/aerosol remain); the sun-driven part alone stays below Lp.
-//! A smaller share over bright ground likely comes from the same double counting in the ground–atmosphere
-//! coupling (the scene's sky includes sρ̄E/(π(1 − sρ̄)) for the whole atmosphere, and the slab back-scatters
-//! ground light again). The fix is an illumination of the column top without the column: the downwelling
-//! sky at the sensor level and the coupling of the air above it, which the 1-D model does not output yet.
+//! History of that residual: lit at the top with the ground-level sky, which already holds the column's own
+//! diffuse light (above all the forward-scattered sun of a cloud below the sensor), the slab gave
+//! +2.5 % (414 nm) to +1.8 % (800 nm). What remains likely comes from the ground–atmosphere coupling: the
+//! ground is lit with the 1-D irradiance, which holds sρ̄E/(1 − sρ̄) for the whole atmosphere, and the slab
+//! back-scatters ground light once more; and from the homogeneous slab standing in for a layered column.
+//! Without an embedded `config` source (imported or LUT atmospheres) the top falls back to the scene's sky.
 //!
 //! Spectral free-flight: one distance is sampled per event with a reference extinction σ̄ (band mean) and
 //! every band is weighted by σ_s,b e^{−σ_t,b t} / (σ̄ e^{−σ̄ t}) (or e^{−σ_t,b d}/e^{−σ̄ d} when passing through).
@@ -35,12 +32,13 @@ use crate::integrator::{PathSettings, RayCounts, Scratch};
 use crate::phase::{hg, sample_hg};
 use crate::sampling::power_heuristic;
 use crate::scene::Scene;
+use crate::sky::SkyDome;
 use glam::DVec3;
 use rand::RngExt;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// Optical properties of the air column below the sensor, per band.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct SlabInput {
     /// Extinction coefficient σ_t, 1/m (absorption by gases included).
     pub extinction_per_m: Vec<f64>,
@@ -50,6 +48,20 @@ pub struct SlabInput {
     pub asymmetry: Vec<f64>,
     /// Solar beam irradiance at the slab top on a plane normal to the sun, W m⁻² µm⁻¹.
     pub sun_irradiance_top: Vec<f64>,
+    /// The downwelling sky at the slab top (the sensor level) from the 1-D model, without the slab's own
+    /// diffuse light; `None` lights the top with the scene's ground-level sky (which holds that light too,
+    /// so the column's path radiance comes out a few per cent high).
+    pub sky_top: Option<SlabSky>,
+}
+
+/// The sky at the slab top for a Lambertian ground of albedo ρ and spherical albedo s is
+/// `black + white_minus_black · (1 − s)ρ/(1 − sρ)` (exact in 1-D); the scene uses its mean albedo.
+#[derive(Debug, Clone)]
+pub struct SlabSky {
+    /// Black ground.
+    pub black: SkyDome,
+    /// White ground minus black ground.
+    pub white_minus_black: SkyDome,
 }
 
 /// The slab as used while rendering.
@@ -57,12 +69,22 @@ pub struct SlabInput {
 pub struct Slab {
     pub top_z: f64,
     pub input: SlabInput,
+    /// The sky at the top for the scene's mean albedo, when `input.sky_top` is given.
+    sky: Option<SkyDome>,
     sigma_ref: f64,
     g_ref: f64,
 }
 
 impl Slab {
-    pub fn new(input: SlabInput, top_z: f64, bands: usize) -> Result<Self, RenderError> {
+    /// The slab below a sensor at `top_z`; `mean_albedo` and `spherical_albedo` (per band) weight the
+    /// ground's share of the sky at the top.
+    pub fn new(
+        input: SlabInput,
+        top_z: f64,
+        bands: usize,
+        mean_albedo: &[f64],
+        spherical_albedo: &[f64],
+    ) -> Result<Self, RenderError> {
         for (n, v) in [
             ("extinction_per_m", &input.extinction_per_m),
             ("single_scattering_albedo", &input.single_scattering_albedo),
@@ -95,9 +117,33 @@ impl Slab {
         }
         let sigma_ref = crate::spectrum::mean(&input.extinction_per_m).max(1e-12);
         let g_ref = crate::spectrum::mean(&input.asymmetry);
+        let sky = match &input.sky_top {
+            Some(t) => {
+                if t.black.bands() != bands || mean_albedo.len() != bands {
+                    return Err(RenderError::invalid(
+                        "slab.sky_top",
+                        format!("needs {bands} bands"),
+                    ));
+                }
+                let f: Vec<f64> = (0..bands)
+                    .map(|b| {
+                        let (r, s) = (
+                            mean_albedo[b],
+                            spherical_albedo.get(b).copied().unwrap_or(0.0),
+                        );
+                        (1.0 - s) * r / (1.0 - s * r)
+                    })
+                    .collect();
+                let mut d = t.black.clone();
+                d.add_dome_scaled(&t.white_minus_black, &f)?;
+                Some(d)
+            }
+            None => None,
+        };
         Ok(Self {
             top_z,
             input,
+            sky,
             sigma_ref,
             g_ref,
         })
@@ -130,6 +176,7 @@ impl Scene {
         counts: &mut RayCounts,
     ) {
         let s = &slab.input;
+        let sky = slab.sky.as_ref().unwrap_or(&self.sky);
         scratch.throughput.fill(1.0);
         let mut orders = 0u32;
         loop {
@@ -157,14 +204,14 @@ impl Scene {
                         if dir.z > 0.0 {
                             // Escaped upwards: the sky dome above the slab (phase-sampled, MIS vs sky NEE).
                             if orders > 0 {
-                                let cell = self.sky.cell_of(dir);
+                                let cell = sky.cell_of(dir);
                                 // The pdf of the phase strategy was folded in the throughput; its MIS weight
                                 // uses the phase pdf of the last event, stored in scratch.sample[0].
-                                let w = power_heuristic(scratch.sample[0], self.sky.pdf(dir));
+                                let w = power_heuristic(scratch.sample[0], sky.pdf(dir));
                                 crate::spectrum::add_product(
                                     acc,
                                     Some(&scratch.throughput),
-                                    self.sky.radiance(cell),
+                                    sky.radiance(cell),
                                     w,
                                 );
                             }
@@ -206,14 +253,14 @@ impl Scene {
                 }
             }
             // Sky dome, MIS against phase sampling.
-            let (wi, cell, pdf_l) = self.sky.sample([rng.random(), rng.random(), rng.random()]);
+            let (wi, cell, pdf_l) = sky.sample([rng.random(), rng.random(), rng.random()]);
             if pdf_l > 0.0 {
                 counts.shadow += 1;
                 if self.accel.unoccluded(p, wi, f64::INFINITY) {
                     let d = slab.distance_to_top(p, wi);
                     let cos_t = wi.dot(dir);
                     let w = power_heuristic(pdf_l, hg(cos_t, slab.g_ref)) / pdf_l;
-                    let l = self.sky.radiance(cell);
+                    let l = sky.radiance(cell);
                     for b in 0..self.bands {
                         let tr = (-s.extinction_per_m[b] * d).exp();
                         acc[b] += scratch.throughput[b] * hg(cos_t, s.asymmetry[b]) * l[b] * tr * w;

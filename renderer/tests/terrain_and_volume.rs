@@ -187,6 +187,7 @@ fn volumetric_single_scattering_matches_analytic_slab() {
         single_scattering_albedo: vec![ssa; nb],
         asymmetry: vec![g; nb],
         sun_irradiance_top: e_top.to_vec(),
+        sky_top: None,
     });
     let scene = Scene::build(input).unwrap();
     let mut s = RenderSettings::new(64, 64, 1.0, 64);

@@ -46,6 +46,31 @@ pub fn rayleigh_dop(theta_rad: f64, depolarisation: f64) -> f64 {
     (1.0 - depolarisation) * (1.0 - c2) / ((1.0 + depolarisation) + (1.0 - depolarisation) * c2)
 }
 
+/// The downwelling sky at the sensor level (the top of the air column below the sensor), for the
+/// `volumetric` render mode, which scatters that column itself and so must be lit at its top by the sky
+/// without the column's own diffuse light (paper section 5.2).
+///
+/// For a Lambertian ground of albedo ρ under an atmosphere of spherical albedo s the 1-D solution is exactly
+/// `black + white_minus_black · (1 − s)ρ/(1 − sρ)`: the light the ground reflects is isotropic whatever ρ,
+/// and only its amount, ρE/(1 − sρ), depends on ρ (at ρ = 1 it is E/(1 − s)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorLevelSky {
+    /// Black ground: sun and sky light scattered by the air above the sensor.
+    pub black: SkyDome,
+    /// L(ρ = 1) − L(ρ = 0): the extra downwelling radiance over a white ground.
+    pub white_minus_black: SkyDome,
+}
+
+/// Where in the column a dome is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum DomeLevel {
+    Ground,
+    Sensor,
+}
+
+/// Per coarse node: wavelength, radiance per unit fbeam / (1 − t_dir) on the dome, Rayleigh share.
+type DomeNodes = Vec<(f64, Vec<f64>, f64)>;
+
 impl AtmosphereModel {
     /// Downwelling sky radiance at the ground for the directions `zenith_deg` × `azimuth_deg` on the model's
     /// output grid.
@@ -58,31 +83,100 @@ impl AtmosphereModel {
         if !same_structure(&self.cfg, cfg) {
             return AtmosphereModel::new(cfg)?.sky_dome(cfg, zenith_deg, azimuth_deg);
         }
-        cfg.validate()?;
-        if zenith_deg.is_empty() || azimuth_deg.is_empty() {
-            return Err(ChimesError::invalid(
-                "sky grid",
-                "needs at least one zenith and one azimuth",
-            ));
-        }
-        if let Some(z) = zenith_deg.iter().find(|z| !(0.0..90.0).contains(*z)) {
-            return Err(ChimesError::invalid(
-                "sky zenith",
-                format!("{z} deg is outside [0, 90)"),
-            ));
-        }
+        check_grid(cfg, zenith_deg, azimuth_deg)?;
         let state = super::model::State::new(self, cfg)?;
+        let nodes =
+            self.dome_nodes(&state, cfg, zenith_deg, azimuth_deg, DomeLevel::Ground, 0.0)?;
+        let tg = self.bins.transmittance(&state.diffuse_gas_path());
+        self.assemble_dome(&state, cfg, &nodes, &tg, zenith_deg, azimuth_deg)
+    }
+
+    /// Downwelling sky radiance at the sensor level, black ground and its white-ground increment
+    /// ([`SensorLevelSky`]). Gas: the black part along sun → h → sensor (h the scattering centroid of the air
+    /// above the sensor, diffusivity factor below h), the increment along the diffuse path to the ground and
+    /// back up to the sensor (diffusivity factor).
+    pub fn sky_dome_at_sensor(
+        &self,
+        cfg: &AtmosphereConfig,
+        zenith_deg: &[f64],
+        azimuth_deg: &[f64],
+    ) -> Result<SensorLevelSky> {
+        if !same_structure(&self.cfg, cfg) {
+            return AtmosphereModel::new(cfg)?.sky_dome_at_sensor(cfg, zenith_deg, azimuth_deg);
+        }
+        check_grid(cfg, zenith_deg, azimuth_deg)?;
+        let state = super::model::State::new(self, cfg)?;
+        let black =
+            self.dome_nodes(&state, cfg, zenith_deg, azimuth_deg, DomeLevel::Sensor, 0.0)?;
+        let white =
+            self.dome_nodes(&state, cfg, zenith_deg, azimuth_deg, DomeLevel::Sensor, 1.0)?;
+        let increment: DomeNodes = black
+            .iter()
+            .zip(&white)
+            .map(|(b, w)| {
+                let v =
+                    w.1.iter()
+                        .zip(&b.1)
+                        .map(|(x, y)| (x - y).max(0.0))
+                        .collect();
+                (b.0, v, b.2)
+            })
+            .collect();
+        let lv = &state.levels;
+        let (nl, zs) = (lv.n_layers(), lv.z_km[lv.sensor]);
+        let h = state
+            .optics(1000.0, 0)
+            .scattering_centroid_km(lv, lv.sensor, nl)
+            .max(zs);
+        let above = state.gas_path(&[
+            (h, lv.z_km[nl], 1.0 / state.mu_s),
+            (zs, h, super::model::DIFFUSIVITY),
+        ]);
+        let coupled = state.diffuse_gas_path().add(
+            &state.gas.segment(lv.z_km[0], zs),
+            super::model::DIFFUSIVITY,
+        );
+        let (tg_above, tg_coupled) = (
+            self.bins.transmittance(&above),
+            self.bins.transmittance(&coupled),
+        );
+        Ok(SensorLevelSky {
+            black: self.assemble_dome(&state, cfg, &black, &tg_above, zenith_deg, azimuth_deg)?,
+            white_minus_black: self.assemble_dome(
+                &state,
+                cfg,
+                &increment,
+                &tg_coupled,
+                zenith_deg,
+                azimuth_deg,
+            )?,
+        })
+    }
+
+    /// The discrete-ordinate dome (all Fourier modes) at each coarse scattering node, at `level`, over a
+    /// Lambertian ground of `albedo`.
+    fn dome_nodes(
+        &self,
+        state: &super::model::State<'_>,
+        cfg: &AtmosphereConfig,
+        zenith_deg: &[f64],
+        azimuth_deg: &[f64],
+        level: DomeLevel,
+        albedo: f64,
+    ) -> Result<DomeNodes> {
         let nodes = state.coarse_nodes(cfg);
-        let (sza, saa) = cfg.solar_angles_deg()?;
         let nl = state.levels.n_layers();
+        let top_of_level = match level {
+            DomeLevel::Ground => 0,
+            DomeLevel::Sensor => state.levels.sensor,
+        };
         let umu: Vec<f64> = zenith_deg
             .iter()
             .map(|z| -z.to_radians().cos().max(1e-6))
             .collect();
         let phi: Vec<f64> = azimuth_deg.iter().map(|a| a + 180.0).collect();
         let (nz, na) = (zenith_deg.len(), azimuth_deg.len());
-        // per node: sky radiance per unit fbeam / (1 − t_dir) and the Rayleigh share of scattering
-        let solved: Vec<(f64, Vec<f64>, f64)> = nodes
+        nodes
             .par_iter()
             .map_init(Solver::new, |solver, &l| -> Result<(f64, Vec<f64>, f64)> {
                 let opt = state.optics(l, state.nmom);
@@ -95,8 +189,8 @@ impl AtmosphereModel {
                     phi0_deg: state.phi0_deg,
                     fbeam: 1.0,
                     fisot: 0.0,
-                    albedo: 0.0,
-                    utau: vec![tau],
+                    albedo,
+                    utau: vec![opt.tau_between(top_of_level, nl)],
                     umu: umu.clone(),
                     phi_deg: phi.clone(),
                     mode: OutputMode::Full,
@@ -122,8 +216,23 @@ impl AtmosphereModel {
                     },
                 ))
             })
-            .collect::<Result<Vec<_>>>()?;
-        let tg = self.bins.transmittance(&state.diffuse_gas_path());
+            .collect::<Result<Vec<_>>>()
+    }
+
+    /// Interpolate the node domes to the output grid, scaled by E0, the extinguished beam and the gas
+    /// transmittance `tg`, with the Rayleigh degree of polarisation.
+    fn assemble_dome(
+        &self,
+        state: &super::model::State<'_>,
+        cfg: &AtmosphereConfig,
+        solved: &DomeNodes,
+        tg: &[f64],
+        zenith_deg: &[f64],
+        azimuth_deg: &[f64],
+    ) -> Result<SkyDome> {
+        let (sza, saa) = cfg.solar_angles_deg()?;
+        let nl = state.levels.n_layers();
+        let (nz, na) = (zenith_deg.len(), azimuth_deg.len());
         let grid = &self.grid_nm;
         let mut rad = Vec::with_capacity(grid.len() * nz * na);
         let mut dop = Vec::with_capacity(grid.len() * nz * na);
@@ -173,4 +282,22 @@ impl AtmosphereModel {
             sun_azimuth_deg: saa,
         })
     }
+}
+
+/// The dome grid must be non-empty with zeniths in [0, 90); the config valid.
+fn check_grid(cfg: &AtmosphereConfig, zenith_deg: &[f64], azimuth_deg: &[f64]) -> Result<()> {
+    cfg.validate()?;
+    if zenith_deg.is_empty() || azimuth_deg.is_empty() {
+        return Err(ChimesError::invalid(
+            "sky grid",
+            "needs at least one zenith and one azimuth",
+        ));
+    }
+    if let Some(z) = zenith_deg.iter().find(|z| !(0.0..90.0).contains(*z)) {
+        return Err(ChimesError::invalid(
+            "sky zenith",
+            format!("{z} deg is outside [0, 90)"),
+        ));
+    }
+    Ok(())
 }

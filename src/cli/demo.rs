@@ -719,8 +719,10 @@ fn build_report(
             "Model error vs fit error: Cw·R of the fit is {} from the truth (black-panel NRMSE {}); the same fit on a ground truth \
              rendered with BOAEM — the adjacency model of the fit's forward model, eq. 13 — is {} off (black-panel NRMSE {}). \
              The offset therefore comes from the volumetric-mode ground truth, whose panel radiance the eq. 11/13 forward model \
-             does not reproduce (mostly in the blue, where the volumetric render is brighter than eq. 13 for every surface), not \
-             from the optimiser, the noise or the band exclusion.",
+             does not reproduce — the volumetric mode scatters the ground–sensor column explicitly (Henyey–Greenstein phase \
+             functions, light from the actual neighbourhood instead of the scene-mean background of eq. 13); rendered both ways, \
+             this scene's panels come out a few per cent brighter in the volumetric mode at every wavelength — not from the \
+             optimiser, the noise or the band exclusion.",
             off(product_of(fit)),
             fmt(nrmse_black(fit)),
             off(product_of(control)),

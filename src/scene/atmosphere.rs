@@ -11,6 +11,7 @@ pub use crate::atmosphere::quantities::read_atmosphere_table;
 use crate::band_atmosphere::BandAtmosphere;
 use crate::bands::BandSet;
 use crate::error::{ChimesError, Result};
+use chimes_renderer::volume::SlabSky;
 use chimes_renderer::{PathAtmosphere, SlabInput};
 use std::f64::consts::PI;
 
@@ -95,7 +96,8 @@ impl ColumnCloud {
 /// column (from the gas-free direct transmittance) holds the part of the cloud below the sensor (Mie ω, g of
 /// its droplets, eq. 25) and the rest is split between Rayleigh (g = 0, ω = 1) and aerosol (`aerosol_ssa`,
 /// `aerosol_g`) in the ratio of their column optical depths; the solar beam at the slab top = beam at the
-/// ground / e^{−τ/μs}.
+/// ground / e^{−τ/μs}; `sky_top`, the sky at the sensor level ([`super::sky::band_sensor_level_sky`]),
+/// lights its top (without it the renderer uses the ground-level sky).
 pub fn slab(
     atm: &AtmosphereSpectrum,
     bands: &BandSet,
@@ -104,6 +106,7 @@ pub fn slab(
     aerosol_ssa: f64,
     aerosol_g: f64,
     cloud: Option<&ColumnCloud>,
+    sky_top: Option<SlabSky>,
 ) -> Result<SlabInput> {
     if !(column_m > 0.0) {
         return Err(ChimesError::invalid(
@@ -163,5 +166,6 @@ pub fn slab(
         single_scattering_albedo: ssa,
         asymmetry: g,
         sun_irradiance_top: top,
+        sky_top,
     })
 }

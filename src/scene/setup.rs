@@ -4,7 +4,7 @@ use super::config::SceneConfig;
 use super::grid::read_grid;
 use super::materials::{library_materials, reflectance_cube_texture};
 use super::meshes::read_mesh;
-use crate::atmosphere::AtmosphereSpectrum;
+use crate::atmosphere::{AtmosphereModel, AtmosphereSpectrum};
 use crate::bands::BandSet;
 use crate::error::{ChimesError, Result};
 use chimes_renderer::{
@@ -255,6 +255,15 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
             a.aerosol_ssa,
             a.aerosol_g,
             column_cloud.as_ref(),
+            match &resolved.embedded_config {
+                Some(cfg) => Some(super::sky::band_sensor_level_sky(
+                    &AtmosphereModel::new(cfg)?,
+                    cfg,
+                    &bands,
+                    &config.sky,
+                )?),
+                None => None,
+            },
         )?),
         _ => None,
     };

@@ -102,3 +102,19 @@ pub fn band_sky_dome(
     let (zen, az) = sky_grid(sky)?;
     band_dome(&model.sky_dome(cfg, &zen, &az)?.into(), bands)
 }
+
+/// The model's sky at the sensor level on the `[sky]` grid convolved to `bands`, for the top of the
+/// `volumetric` mode's air column ([`AtmosphereModel::sky_dome_at_sensor`]).
+pub fn band_sensor_level_sky(
+    model: &AtmosphereModel,
+    cfg: &AtmosphereConfig,
+    bands: &BandSet,
+    sky: &SkyConfig,
+) -> Result<chimes_renderer::volume::SlabSky> {
+    let (zen, az) = sky_grid(sky)?;
+    let s = model.sky_dome_at_sensor(cfg, &zen, &az)?;
+    Ok(chimes_renderer::volume::SlabSky {
+        black: band_dome(&s.black.into(), bands)?,
+        white_minus_black: band_dome(&s.white_minus_black.into(), bands)?,
+    })
+}
