@@ -426,7 +426,38 @@ impl LayerMode {
     /// Solves for the beam particular solution `Z` with beam irradiance `fbeam` (normal to the beam),
     /// from the factors of the last [`homogeneous`](Self::homogeneous) call (see the module docs).
     pub fn particular(&mut self, geo: &ModeGeometry, fbeam: f64, umu0: f64) -> Result<(), RtError> {
-        let (nn, m, nh) = (geo.nn, geo.m, geo.nh);
+        self.particular_dispatch(geo, fbeam, umu0)
+    }
+
+    avx2_dispatch! {
+        fn particular_dispatch / particular_avx2 => particular_impl(
+            &mut self,
+            geo: &ModeGeometry,
+            fbeam: f64,
+            umu0: f64,
+        ) -> Result<(), RtError>
+    }
+
+    #[inline(always)]
+    fn particular_impl(
+        &mut self,
+        geo: &ModeGeometry,
+        fbeam: f64,
+        umu0: f64,
+    ) -> Result<(), RtError> {
+        with_streams!(geo.nn, |nd| self.particular_sized(geo, fbeam, umu0, nd))
+    }
+
+    #[inline(always)]
+    fn particular_sized<D: Dim>(
+        &mut self,
+        geo: &ModeGeometry,
+        fbeam: f64,
+        umu0: f64,
+        nd: D,
+    ) -> Result<(), RtError> {
+        let (nn, m, nh) = (nd.get(), geo.m, geo.nh);
+        debug_assert_eq!(nn, geo.nn);
         let [ne, no] = self.nterms;
         self.z.clear();
         self.z.resize(2 * nn, 0.0);
