@@ -3,7 +3,7 @@
 use crate::RtError;
 use crate::bvp::{BlockSweep, BoundarySystem};
 use crate::correction;
-use crate::dense::dot;
+use crate::dense::{Dim, dot, with_streams};
 use crate::homogeneous::{LayerMode, ModeGeometry, split_parity, transpose_parity};
 use crate::integrate::{LayerSource, Segment, segment_source};
 use crate::legendre::{AssocLegendreTable, LegendreTable};
@@ -338,7 +338,12 @@ impl Solver {
     /// (`at_top`) or bottom, into `out[d * 2nn + col]`, with the layer exponentials `e^{-k_j Δ}` of
     /// [`segment_exponentials`](Self::segment_exponentials).
     fn column_values(&self, lc: usize, at_top: bool, out: &mut [f64]) {
-        let nn = self.nn;
+        with_streams!(self.nn, |nd| self.column_values_sized(lc, at_top, out, nd))
+    }
+
+    #[inline(always)]
+    fn column_values_sized<D: Dim>(&self, lc: usize, at_top: bool, out: &mut [f64], nd: D) {
+        let nn = nd.get();
         let n2 = 2 * nn;
         let lm = &self.modes[lc];
         let e_dl = &self.seg_exp.lay_k[lc * nn..(lc + 1) * nn];
@@ -511,7 +516,21 @@ impl Solver {
         eb: &[f64],
         ebeam: f64,
     ) -> (f64, f64, f64) {
-        let nn = self.nn;
+        with_streams!(self.nn, |nd| self
+            .level_fluxes_sized(lc, t_from_top, ea, eb, ebeam, nd))
+    }
+
+    #[inline(always)]
+    fn level_fluxes_sized<D: Dim>(
+        &self,
+        lc: usize,
+        t_from_top: f64,
+        ea: &[f64],
+        eb: &[f64],
+        ebeam: f64,
+        nd: D,
+    ) -> (f64, f64, f64) {
+        let nn = nd.get();
         let n2 = 2 * nn;
         let stride = 3 * nn + 3;
         let lm = &self.modes[lc];
