@@ -595,7 +595,21 @@ impl Solver {
         albedo: f64,
         out: &mut Solution,
     ) {
-        let (nn, nstr) = (self.nn, p.nstr);
+        with_streams!(self.nn, |nd| self
+            .user_intensities_sized(p, m, umu0, albedo, out, nd))
+    }
+
+    #[inline(always)]
+    fn user_intensities_sized<D: Dim>(
+        &mut self,
+        p: &Problem,
+        m: usize,
+        umu0: f64,
+        albedo: f64,
+        out: &mut Solution,
+        nd: D,
+    ) {
+        let (nn, nstr) = (nd.get(), p.nstr);
         let n2 = 2 * nn;
         let nl = p.layers.len();
         let m0 = m == 0;
