@@ -75,24 +75,24 @@
 //! (same delta-M + TMS/IMS), so the equal-error ratio printed by the bench (cdisort's fastest run that
 //! is at least as accurate as ours) is the same-streams ratio. The solver is reused between solves,
 //! as the atmosphere model does (one [`Solver`] per thread). Two versions ago → previous → this one
-//! (this one measured at a load average of 7 on the 2 cores):
+//! (this one measured at a load average of 4.5 on the 2 cores):
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 4.6 / 5.0 | 2.2 / 2.1 → 3.9 / 3.9 → 3.9 / 4.0 |
-//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.4 / 3.6 | 2.1 / 2.0 → 2.8 / 2.9 → 3.0 / 3.1 |
-//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.4 / 3.3 | 1.8 / 1.8 → 2.3 / 2.2 → 2.5 / 2.5 |
-//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.5 / 3.4 | 1.7 / 1.6 → 2.2 / 2.3 → 2.7 / 2.6 |
+//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 |
+//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 |
+//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 |
+//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 |
 //!
-//! Own time per solve, fluxes + nadir (aerosol): 2.2 → 2.0 µs (4 streams), 5.3 → 4.7 µs (8),
-//! 14.8 → 12.3 µs (16), 50.9 → 45.9 µs (32). Instruction counts (callgrind, `examples/rt_loop`,
-//! aerosol case, per solve, fluxes + nadir), previous → this one: 4 streams 36.2k → 31.8k, 8: 80.3k
-//! → 64.0k, 16: 224k → 151k, 32: 778k → 590k; full field 4 streams 571k → 561k, 32 streams 23.1M →
-//! 17.5M. The wall time falls less than the instruction count: what was removed is mostly index
+//! Own time per solve, fluxes + nadir (aerosol): 2.2 → 1.8 µs (4 streams), 5.3 → 4.2 µs (8),
+//! 14.8 → 11.8 µs (16), 50.9 → 45.8 µs (32). Instruction counts (callgrind, `examples/rt_loop`,
+//! aerosol case, per solve, fluxes + nadir), previous → this one: 4 streams 36.2k → 28.1k, 8: 80.3k
+//! → 58.9k, 16: 224k → 143k, 32: 778k → 574k; full field 4 streams 571k → 534k, 32 streams 23.1M →
+//! 16.6M. The wall time falls less than the instruction count: what was removed is mostly index
 //! arithmetic and bounds checks that ran in parallel with the floating-point work, and what remains
 //! is dominated by serial chains (the implicit-QL rotations with their square roots and divisions,
-//! the pivoted eliminations). The 5× goal for fluxes + nadir is **not reached** (3.3–3.6× at 8–32
-//! streams, 4.6–5.0× at 4). At 32 streams half of the instructions are the two layers' eigen-problems
+//! the pivoted eliminations). The 5× goal for fluxes + nadir is reached at 4 streams (5.3 / 5.8×) and
+//! **not reached** at 8–32 streams (3.4–3.9×). At 32 streams half of the instructions are the two layers' eigen-problems
 //! (the symmetric solver ≈ 25 %, forming `A`, `B`, `Lᵀ B L` and the solutions ≈ 25 %) and a quarter the
 //! boundary sweep. A secular-equation solver for the Rayleigh layer (diagonal minus a rank-2 update,
 //! `O(nn²)` per rank with Gu–Eisenstat eigenvectors) was tried and measured *more* instructions than
