@@ -2,7 +2,7 @@
 //! are stored in BVH order so the traversal indexes them directly. The traversal kernels (one ray, or a
 //! packet of coherent rays) are in `traversal`.
 use crate::mesh::{Mesh, SurfaceKind};
-use crate::traversal::{all_misses, closest_hit, closest_hits, misses_all};
+use crate::traversal::{PACKET, all_misses, closest_hit, closest_hits, misses_all};
 use glam::{DVec3, Vec3A};
 use obvhs::{
     BvhBuildParams,
@@ -136,30 +136,39 @@ impl Accel {
     /// [`Accel::closest`] for many (origin, unit direction) pairs with t < ∞, traced in packets of
     /// coherent rays (same answers as one by one): `out` is cleared and gets one entry per ray.
     pub fn closest_many(&self, rays: &[(DVec3, DVec3)], out: &mut Vec<Option<Hit>>) {
-        let r: Vec<Ray> = rays
-            .iter()
-            .map(|&(o, d)| Self::ray(o, d, f64::INFINITY))
-            .collect();
-        let mut hits = vec![RayHit::none(); r.len()];
-        closest_hits(&self.bvh, &self.tris, &r, &mut hits);
         out.clear();
-        out.extend(
-            rays.iter()
-                .zip(r.iter().zip(&hits))
-                .map(|(&(o, d), (ray, h))| self.hit_record(o, d, ray, *h)),
-        );
+        for chunk in rays.chunks(PACKET) {
+            let (r, n) = Self::packet(chunk);
+            let mut hits = [RayHit::none(); PACKET];
+            closest_hits(&self.bvh, &self.tris, &r[..n], &mut hits[..n]);
+            out.extend(
+                chunk
+                    .iter()
+                    .zip(r.iter().zip(&hits))
+                    .map(|(&(o, d), (ray, h))| self.hit_record(o, d, ray, *h)),
+            );
+        }
     }
 
     /// [`Accel::unoccluded`] for many (origin, unit direction) pairs with t < ∞, traced in packets:
     /// `out` is cleared and gets one entry per ray.
     pub fn unoccluded_many(&self, rays: &[(DVec3, DVec3)], out: &mut Vec<bool>) {
-        let r: Vec<Ray> = rays
-            .iter()
-            .map(|&(o, d)| Self::ray(o, d, f64::INFINITY))
-            .collect();
         out.clear();
-        out.resize(r.len(), false);
-        all_misses(&self.bvh, &self.tris, &r, out);
+        for chunk in rays.chunks(PACKET) {
+            let (r, n) = Self::packet(chunk);
+            let mut free = [false; PACKET];
+            all_misses(&self.bvh, &self.tris, &r[..n], &mut free[..n]);
+            out.extend_from_slice(&free[..n]);
+        }
+    }
+
+    /// Up to [`PACKET`] traversal rays with t < ∞ (and how many).
+    fn packet(chunk: &[(DVec3, DVec3)]) -> ([Ray; PACKET], usize) {
+        let mut r = [Ray::new_inf(Vec3A::ZERO, Vec3A::Z); PACKET];
+        for (x, &(o, d)) in r.iter_mut().zip(chunk) {
+            *x = Self::ray(o, d, f64::INFINITY);
+        }
+        (r, chunk.len())
     }
 
     /// The hit record of a traversal result (None for a miss).

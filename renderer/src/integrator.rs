@@ -7,7 +7,12 @@
 //! escapes and the terrain-reflected light if it hits (one-sample MIS with the mixture pdf, i.e. the
 //! balance heuristic). On glossy vertices the continuation ray also collects the solar disc, weighted
 //! against the sun's next-event estimate by the power heuristic.
+//!
+//! On paths over Lambertian library materials the band work is deferred to the pixel's `ledger` (scalar
+//! weights by material multiset and emitter, expanded once per pixel); a glossy vertex or a texel
+//! reflectance switches the path to the band-vector throughput.
 use crate::accel::{Hit, offset_origin};
+use crate::ledger::{Emitter, Key, Ledger};
 use crate::mesh::SurfaceKind;
 use crate::sampling::{Frame, cosine_hemisphere, power_heuristic};
 use crate::scene::Scene;
@@ -34,6 +39,50 @@ impl Scratch {
             throughput: vec![0.0; bands],
             rho: vec![0.0; bands],
             sample: vec![0.0; bands],
+        }
+    }
+}
+
+/// Where a vertex's emitter terms go: the band-vector accumulator (times the throughput `t_in`, None = 1)
+/// or, on a deferred path, the pixel's ledger.
+struct VertexSink<'a> {
+    acc: &'a mut [f64],
+    t_in: Option<&'a [f64]>,
+    rho: &'a [f64],
+    /// (c, multiset including this vertex's material) on a deferred path.
+    booked: Option<(f64, Key)>,
+    ledger: Option<&'a mut Ledger>,
+}
+
+impl VertexSink<'_> {
+    /// T · (d ρ + s) · E_e · w.
+    #[inline]
+    fn add(&mut self, scene: &Scene, lobe: LobeWeights, e: Emitter, w: f64) {
+        match (self.booked, self.ledger.as_deref_mut()) {
+            (Some((c, key)), Some(l)) => l.add(scene, key, e, c * lobe.diffuse * w),
+            _ => add_reflected(self.acc, self.t_in, self.rho, lobe, scene.emitted(e), w),
+        }
+    }
+
+    /// T · ((a_d ρ + a_s) E_ea + (b_d ρ + b_s) E_eb), one pass over the bands.
+    #[inline]
+    fn pair(&mut self, scene: &Scene, a: LobeWeights, ea: Emitter, b: LobeWeights, eb: Emitter) {
+        match (self.booked, self.ledger.as_deref_mut()) {
+            (Some((c, key)), Some(l)) => {
+                if !a.is_zero() {
+                    l.add(scene, key, ea, c * a.diffuse);
+                }
+                l.add(scene, key, eb, c * b.diffuse);
+            }
+            _ => add_reflected_pair(
+                self.acc,
+                self.t_in,
+                self.rho,
+                a,
+                scene.emitted(ea),
+                b,
+                scene.emitted(eb),
+            ),
         }
     }
 }
@@ -155,6 +204,16 @@ impl Scene {
         (wi_w, !f.is_zero())
     }
 
+    /// The spectrum of an emitter.
+    #[inline]
+    pub fn emitted(&self, e: Emitter) -> &[f64] {
+        match e {
+            Emitter::Sun => &self.sun.irradiance_normal,
+            Emitter::Sky(cell) => self.sky.radiance(cell),
+            Emitter::Outside => &self.outside_radiance,
+        }
+    }
+
     /// Reflectance source and BRDF at a hit.
     #[inline]
     pub fn material_at(&self, hit: &Hit) -> (ReflectanceRef, crate::brdf::Brdf) {
@@ -184,6 +243,7 @@ impl Scene {
         counts: &mut RayCounts,
         mut aux: Option<&mut PrimaryAux>,
         first_sun: Option<SunSample>,
+        mut ledger: Option<&mut Ledger>,
     ) {
         let Scratch {
             throughput,
@@ -191,14 +251,43 @@ impl Scene {
             ..
         } = scratch;
         let mut first = !weighted;
+        // Deferred band work (see `ledger`): T = c · Π ρ over the multiset `key` while every vertex so far
+        // is a Lambertian library material; None once the path carries the band vector `throughput`.
+        let mut deferred = (!weighted && ledger.is_some()).then_some((1.0, Key::EMPTY));
         for depth in 0..=settings.max_bounces {
             let (rref, brdf) = self.material_at(&hit);
-            let rho = self.surfaces.reflectance(rref, rho_buf);
+            let diffuse = brdf.is_lambertian();
+            // (c, multiset after this vertex) when the path stays deferred; else switch to the band vector.
+            let booked = match (deferred, rref) {
+                (Some((c, key)), ReflectanceRef::Material(id)) if diffuse => {
+                    key.with(id).map(|k| (c, k))
+                }
+                _ => None,
+            };
+            if booked.is_none() {
+                if let (Some((c, key)), Some(l)) = (deferred.take(), ledger.as_deref_mut()) {
+                    // An empty multiset has c = 1: T = 1 is the `first` state.
+                    if !key.is_empty() {
+                        l.expand(self, key, c, throughput);
+                        first = false;
+                    }
+                }
+            }
+            let rho = match booked {
+                Some(_) => &[][..],
+                None => self.surfaces.reflectance(rref, rho_buf),
+            };
             let frame = Frame::from_normal(hit.normal);
             let wo = frame.to_local(-dir);
             let origin = offset_origin(hit.point, hit.normal);
             let t_in = if first { None } else { Some(&throughput[..]) };
-            let diffuse = brdf.is_lambertian();
+            let mut out = VertexSink {
+                acc: &mut *acc,
+                t_in,
+                rho,
+                booked,
+                ledger: ledger.as_deref_mut(),
+            };
 
             // The continuation ray is drawn from the sky sampler (∝ L cosθ) with probability `p_sky`, else
             // from the BRDF sampler (cosine-weighted on diffuse vertices, so terrain below the horizon and
@@ -321,46 +410,50 @@ impl Scene {
                         if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
                             a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), k);
                         }
-                        add_reflected_pair(
-                            acc,
-                            t_in,
-                            rho,
+                        out.pair(
+                            self,
                             sun_term,
-                            &self.sun.irradiance_normal,
+                            Emitter::Sun,
                             f.scaled(k),
-                            self.sky.radiance(cell),
+                            Emitter::Sky(cell),
                         );
                         sun_term = LobeWeights::ZERO;
                         if !diffuse && self.sun.contains(wi_w) {
                             let w = power_heuristic(pdf, self.sun.pdf());
-                            add_reflected(
-                                acc,
-                                t_in,
-                                rho,
-                                f,
-                                &self.sun.irradiance_normal,
-                                k * w * self.sun.pdf(),
-                            );
+                            out.add(self, f, Emitter::Sun, k * w * self.sun.pdf());
                         }
                     }
-                    None => add_reflected(acc, t_in, rho, f, &self.outside_radiance, k),
+                    None => out.add(self, f, Emitter::Outside, k),
                 }
                 None
             };
             if !sun_term.is_zero() {
-                add_reflected(acc, t_in, rho, sun_term, &self.sun.irradiance_normal, 1.0);
+                out.add(self, sun_term, Emitter::Sun, 1.0);
             }
             let Some((h, wi_w, f, pdf)) = next else {
                 break;
             };
-            update_throughput(throughput, first, rho, f.scaled(1.0 / pdf));
-            first = false;
+            let f = f.scaled(1.0 / pdf);
+            match booked {
+                Some((c, key)) => deferred = Some((c * f.diffuse, key)),
+                None => {
+                    update_throughput(throughput, first, rho, f);
+                    first = false;
+                }
+            }
             if depth + 1 >= settings.rr_depth {
-                let q = crate::spectrum::max(throughput).min(0.95);
+                let t_max = match (deferred, ledger.as_deref_mut()) {
+                    (Some((c, key)), Some(l)) => c * l.max_product(self, key),
+                    _ => crate::spectrum::max(throughput),
+                };
+                let q = t_max.min(0.95);
                 if q <= 0.0 || rng.random::<f64>() >= q {
                     break;
                 }
-                throughput.iter_mut().for_each(|t| *t /= q);
+                match &mut deferred {
+                    Some((c, _)) => *c /= q,
+                    None => throughput.iter_mut().for_each(|t| *t /= q),
+                }
             }
             hit = h;
             dir = wi_w;

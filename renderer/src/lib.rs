@@ -4,9 +4,10 @@
 //! atmosphere arrays, a sky radiance map, band-resampled material reflectances and a DEM grid.
 //!
 //! Module map: `mesh` (DEM → triangles), `accel` (CWBVH queries) + `traversal` (one-ray and packet
-//! kernels), `surface` + `brdf` (materials), `sky` (sun and sky dome), `integrator` (surface paths),
-//! `volume` + `phase` (scattering air column), `atmosphere` + `adjacency` + `background` +
-//! `neighbourhood` + `fft` (ground → sensor path), `camera` (sensor), `render` (tiles, threads, streaming).
+//! kernels), `surface` + `brdf` (materials), `sky` (sun and sky dome), `integrator` (surface paths) +
+//! `ledger` (their deferred band work), `volume` + `phase` (scattering air column), `atmosphere` +
+//! `adjacency` + `background` + `neighbourhood` + `fft` (ground → sensor path), `camera` (sensor),
+//! `render` (row blocks, threads, streaming).
 pub mod accel;
 pub mod adjacency;
 pub mod atmosphere;
@@ -17,6 +18,7 @@ mod dispatch;
 pub mod fft;
 pub mod illumination;
 pub mod integrator;
+pub mod ledger;
 pub mod mesh;
 pub mod neighbourhood;
 pub mod phase;

@@ -1,14 +1,15 @@
-//! The render driver: rows of tiles traced in parallel with rayon (per-pixel seeded RNGs, so the image is
-//! the same for any thread count), each finished block of rows handed to a sink in image order so the
-//! caller can stream it to disk. The at-sensor radiance of a pixel is assembled from the path tracer's
-//! surface-leaving radiance and the adjacency model (see `adjacency`), or traced through the air
-//! (`volumetric`).
+//! The render driver: blocks of `tile` image rows, the rows of each block traced in parallel with rayon and
+//! written in place (per-pixel seeded RNGs, so the image is the same for any thread count), each finished
+//! block handed to a sink in image order so the caller can stream it to disk. The at-sensor radiance of a
+//! pixel is assembled from the path tracer's surface-leaving radiance and the adjacency model (see
+//! `adjacency`), or traced through the air (`volumetric`).
 use crate::RenderError;
 use crate::accel::Hit;
 use crate::adjacency::Adjacency;
 use crate::background::Background;
 use crate::camera::{Camera, PixelFilter, Projection, gaussian_pair};
 use crate::integrator::{PathSettings, PrimaryAux, RayCounts, Scratch, SkySampling, SunSample};
+use crate::ledger::Ledger;
 use crate::sampling::{PixelSampler, mix_seed};
 use crate::scene::Scene;
 use glam::DVec3;
@@ -191,35 +192,20 @@ pub fn render(
     };
     let t1 = Instant::now();
     let mut block = vec![0.0f32; ts * w * nb];
-    let mut aux_block = if settings.aux {
-        vec![0.0f32; ts * w * naux]
-    } else {
-        Vec::new()
-    };
+    let mut aux_block = vec![0.0f32; ts * w * naux];
     for row0 in (0..settings.height).step_by(ts) {
         let rows = ts.min(settings.height - row0);
-        let tiles: Vec<usize> = (0..w).step_by(ts).collect();
-        let results: Vec<(usize, Vec<f32>, Vec<f32>, RayCounts)> = tiles
-            .par_iter()
-            .map(|&col0| {
-                let cols = ts.min(w - col0);
-                let mut out = vec![0.0f32; rows * cols * nb];
-                let mut aux = if settings.aux {
-                    vec![0.0f32; rows * cols * naux]
-                } else {
-                    Vec::new()
-                };
-                let mut counts = RayCounts::default();
-                let mut ctx = PixelContext::new(nb);
-                for r in 0..rows {
-                    for c in 0..cols {
-                        let (row, col) = (row0 + r, col0 + c);
-                        let px = r * cols + c;
-                        let aux_px = if settings.aux {
-                            Some(&mut aux[px * naux..(px + 1) * naux])
-                        } else {
-                            None
-                        };
+        // The block's rows in parallel, each written in place (pixels left to right).
+        let counts: Vec<RayCounts> = block[..rows * w * nb]
+            .par_chunks_mut(w * nb)
+            .zip(aux_block[..rows * w * naux].par_chunks_mut(w * naux))
+            .enumerate()
+            .map_init(
+                || PixelContext::new(scene),
+                |ctx, (r, (out, aux))| {
+                    let mut counts = RayCounts::default();
+                    for col in 0..w {
+                        let aux_px = settings.aux.then(|| &mut aux[col * naux..(col + 1) * naux]);
                         ctx.render_pixel(
                             scene,
                             settings,
@@ -227,48 +213,30 @@ pub fn render(
                             &path,
                             &background,
                             volumetric,
-                            row,
+                            row0 + r,
                             col,
                             &mut counts,
                             aux_px,
                         );
-                        for (o, &v) in out[px * nb..(px + 1) * nb].iter_mut().zip(&ctx.pixel) {
+                        for (o, &v) in out[col * nb..(col + 1) * nb].iter_mut().zip(&ctx.pixel) {
                             *o = v as f32;
                         }
                     }
-                    let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    if d % tiles.len() == 0 {
-                        progress(d / tiles.len(), settings.height);
-                    }
-                }
-                (col0, out, aux, counts)
-            })
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, settings.height);
+                    counts
+                },
+            )
             .collect();
-        for (col0, out, aux, counts) in results {
-            let cols = ts.min(w - col0);
-            for r in 0..rows {
-                let dst = (r * w + col0) * nb;
-                block[dst..dst + cols * nb]
-                    .copy_from_slice(&out[r * cols * nb..(r + 1) * cols * nb]);
-                if settings.aux {
-                    let dst = (r * w + col0) * naux;
-                    aux_block[dst..dst + cols * naux]
-                        .copy_from_slice(&aux[r * cols * naux..(r + 1) * cols * naux]);
-                }
-            }
-            stats.camera_rays += counts.camera;
-            stats.shadow_rays += counts.shadow;
-            stats.bounce_rays += counts.bounce;
+        for c in &counts {
+            stats.camera_rays += c.camera;
+            stats.shadow_rays += c.shadow;
+            stats.bounce_rays += c.bounce;
         }
         sink(RowBlock {
             row0,
             rows,
             radiance: &block[..rows * w * nb],
-            aux: if settings.aux {
-                Some(&aux_block[..rows * w * naux])
-            } else {
-                None
-            },
+            aux: settings.aux.then(|| &aux_block[..rows * w * naux]),
         })?;
     }
     stats.samples = (settings.width * settings.height) as u64 * settings.spp as u64;
@@ -291,10 +259,13 @@ struct PixelContext {
     sun: Vec<(DVec3, bool)>,
     shadow_rays: Vec<(DVec3, DVec3)>,
     visible: Vec<bool>,
+    /// Deferred band work of the pixel's paths.
+    ledger: Ledger,
 }
 
 impl PixelContext {
-    fn new(nb: usize) -> Self {
+    fn new(scene: &Scene) -> Self {
+        let nb = scene.bands;
         Self {
             pixel: vec![0.0; nb],
             surface: vec![0.0; nb],
@@ -307,6 +278,7 @@ impl PixelContext {
             sun: Vec::new(),
             shadow_rays: Vec::new(),
             visible: Vec::new(),
+            ledger: Ledger::new(scene),
         }
     }
 
@@ -413,6 +385,7 @@ impl PixelContext {
                     counts,
                     want_aux.then_some(&mut pa),
                     Some(sun),
+                    Some(&mut self.ledger),
                 );
                 if want_aux {
                     hits += 1;
@@ -425,6 +398,7 @@ impl PixelContext {
                 }
             }
         }
+        self.ledger.flush(scene, &mut self.surface);
         let inv = 1.0 / n as f64;
         self.surface.iter_mut().for_each(|v| *v *= inv);
         if volumetric.is_some() {

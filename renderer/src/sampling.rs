@@ -31,19 +31,57 @@ impl Frame {
     }
 }
 
+/// (sin 2πu, cos 2πu), for u in [0, 1] within 1e-15 of libm's `sin_cos(2π·u)` (most of which is the rounding of
+/// 2π·u in that reference): the turn is reduced exactly to the nearest quarter
+/// and the remaining angle |θ| ≤ π/4 evaluated by its Taylor series to θ¹⁵ and θ¹⁶ (the first omitted terms
+/// are below 5e-17). Cheaper than `sin_cos` for the azimuths of the samplers.
+#[inline]
+pub fn sin_cos_turns(u: f64) -> (f64, f64) {
+    const S: [f64; 7] = [
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 1_307_674_368_000.0,
+    ];
+    const C: [f64; 8] = [
+        -1.0 / 2.0,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 20_922_789_888_000.0,
+    ];
+    let q = (u * 4.0).round();
+    let t = 2.0 * PI * (u - 0.25 * q);
+    let t2 = t * t;
+    let s = t * (1.0 + t2 * S.iter().rev().fold(0.0, |a, &k| k + t2 * a));
+    let c = 1.0 + t2 * C.iter().rev().fold(0.0, |a, &k| k + t2 * a);
+    match (q as i64).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// Cosine-weighted direction on the local upper hemisphere; pdf = cosθ/π.
 pub fn cosine_hemisphere(u1: f64, u2: f64) -> DVec3 {
     let r = u1.sqrt();
-    let phi = 2.0 * PI * u2;
-    DVec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt())
+    let (sin_p, cos_p) = sin_cos_turns(u2);
+    DVec3::new(r * cos_p, r * sin_p, (1.0 - u1).max(0.0).sqrt())
 }
 
 /// Uniform direction in the cone of half-angle acos(`cos_max`) around local z; pdf = 1/(2π(1−cos_max)).
 pub fn uniform_cone(u1: f64, u2: f64, cos_max: f64) -> DVec3 {
     let cos_t = 1.0 - u1 * (1.0 - cos_max);
     let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-    let phi = 2.0 * PI * u2;
-    DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
+    let (sin_p, cos_p) = sin_cos_turns(u2);
+    DVec3::new(sin_t * cos_p, sin_t * sin_p, cos_t)
 }
 
 /// Power heuristic (β = 2) weight of a strategy with pdf `a` against one with pdf `b`.
@@ -185,6 +223,19 @@ pub fn mix_seed(seed: u64, index: u64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sin_cos_turns_matches_libm() {
+        let mut worst: f64 = 0.0;
+        for k in 0..=200_000 {
+            let u = k as f64 / 200_000.0;
+            let (s, c) = sin_cos_turns(u);
+            let (ws, wc) = (2.0 * PI * u).sin_cos();
+            worst = worst.max((s - ws).abs()).max((c - wc).abs());
+            assert!((s * s + c * c - 1.0).abs() < 5e-16, "u = {u}");
+        }
+        assert!(worst < 1e-15, "worst error {worst:e}");
+    }
 
     #[test]
     fn frame_is_orthonormal() {

@@ -316,6 +316,12 @@ impl SkyDome {
         iz * self.n_azimuth + ia
     }
 
+    /// True when every cell has the same spectrum (an isotropic dome).
+    pub fn is_uniform(&self) -> bool {
+        let (first, rest) = self.radiance.split_at(self.bands);
+        rest.chunks(self.bands).all(|c| c == first)
+    }
+
     /// Radiance of a cell per band.
     pub fn radiance(&self, cell: usize) -> &[f64] {
         &self.radiance[cell * self.bands..(cell + 1) * self.bands]
@@ -352,9 +358,10 @@ impl SkyDome {
         let mu = (m0 * m0 + (m1 * m1 - m0 * m0) * u[1])
             .sqrt()
             .clamp(1e-6, 1.0);
-        let phi = (ia as f64 - 0.5 + u[2]) * self.dphi();
+        let (sin_p, cos_p) =
+            crate::sampling::sin_cos_turns((ia as f64 - 0.5 + u[2]) / self.n_azimuth as f64);
         let s = (1.0 - mu * mu).max(0.0).sqrt();
-        let dir = DVec3::new(s * phi.sin(), s * phi.cos(), mu);
+        let dir = DVec3::new(s * sin_p, s * cos_p, mu);
         (dir, c, p * mu / self.cell_cos_integral(iz))
     }
 }

@@ -151,7 +151,7 @@ impl Scene {
                 }
                 match hit {
                     Some(h) => self.shade_surface(
-                        h, dir, true, settings, rng, scratch, acc, counts, None, None,
+                        h, dir, true, settings, rng, scratch, acc, counts, None, None, None,
                     ),
                     None => {
                         if dir.z > 0.0 {
