@@ -6,11 +6,12 @@
 //! and picked at run time, with the node test done on all eight children in one 8-lane pass (obvhs's SSE
 //! test takes two 4-lane passes and a branch per child). The packet loop visits each node once for all its
 //! rays: the eight children are tested against the packet's rays in the eight AVX2 lanes, a child is
-//! entered when any ray hits it, and each leaf triangle is tested only against the rays that hit its leaf.
-//! Every lane computes exactly the products, sums, minima and maxima of obvhs's scalar node test in the
-//! same order (no FMA), and triangles are tested with obvhs's `RtTriangle::intersect`, so each ray sees the
-//! same box and triangle answers as when traced alone: the packet visits a superset of each ray's nodes and
-//! finds the same closest distance and occlusion (the tests check this against obvhs's traversal).
+//! entered when any ray hits it, and each leaf triangle is tested against all eight rays at once (kept for
+//! the rays that hit its leaf). Every lane computes exactly the products, sums, minima and maxima of obvhs's
+//! scalar node test and of its `RtTriangle::intersect` (with glam's operation order) in the same order, no
+//! FMA, so each ray sees the same box and triangle answers as when traced alone: the packet visits a
+//! superset of each ray's nodes and finds the same closest distance and occlusion (the tests check this
+//! against obvhs's traversal, bit for bit).
 use glam::{UVec2, Vec3A};
 use obvhs::{
     cwbvh::{CwBvh, node::CwBvhNode},
@@ -223,6 +224,55 @@ mod avx2 {
         misses_all_with(bvh, tris, ray, |n, r, o| node_hits(n, r, o))
     }
 
+    /// A packet's origins, directions and tmin in lanes.
+    struct RayLanes {
+        o: [__m256; 3],
+        d: [__m256; 3],
+        tmin: __m256,
+    }
+
+    /// obvhs's `RtTriangle::intersect` (Möller–Trumbore) of one triangle against the eight rays, lane by
+    /// lane with glam's operation order (cross x = a.y·b.z − b.y·a.z, dot = (x·x′ + y·y′) + z·z′, no FMA):
+    /// (distances, mask of the rays hit at tmin ≤ t < `bound`).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn triangle_hits(tri: &RtTriangle, r: &RayLanes, bound: __m256) -> (__m256, u32) {
+        let b = |v: Vec3A| {
+            [
+                _mm256_set1_ps(v.x),
+                _mm256_set1_ps(v.y),
+                _mm256_set1_ps(v.z),
+            ]
+        };
+        let (v0, e1, e2, ng) = (b(tri.v0), b(tri.e1), b(tri.e2), b(tri.ng));
+        let (mul, add, sub) = (_mm256_mul_ps, _mm256_add_ps, _mm256_sub_ps);
+        let dot = |a: &[__m256; 3], c: &[__m256; 3]| {
+            add(add(mul(a[0], c[0]), mul(a[1], c[1])), mul(a[2], c[2]))
+        };
+        let d = &r.d;
+        let c = [sub(v0[0], r.o[0]), sub(v0[1], r.o[1]), sub(v0[2], r.o[2])];
+        let rc = [
+            sub(mul(d[1], c[2]), mul(c[1], d[2])),
+            sub(mul(d[2], c[0]), mul(c[2], d[0])),
+            sub(mul(d[0], c[1]), mul(c[0], d[1])),
+        ];
+        let one = _mm256_set1_ps(1.0);
+        let inv_det = _mm256_div_ps(one, dot(&ng, d));
+        let u = mul(dot(&rc, &e2), inv_det);
+        let v = mul(dot(&rc, &e1), inv_det);
+        let w = sub(sub(one, u), v);
+        let t = mul(dot(&ng, &c), inv_det);
+        // Valid: no sign bit in u, v, w (−0 included, as obvhs) and inv_det ≠ 0; then tmin ≤ t < bound.
+        let negative = _mm256_movemask_ps(_mm256_or_ps(_mm256_or_ps(u, v), w)) as u32;
+        let nonzero = _mm256_cmp_ps::<_CMP_NEQ_UQ>(inv_det, _mm256_setzero_ps());
+        let inside = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GE_OQ>(t, r.tmin),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(t, bound),
+        );
+        let ok = _mm256_movemask_ps(_mm256_and_ps(nonzero, inside)) as u32;
+        (t, ok & !negative)
+    }
+
     /// Packet traversal of 2..=8 rays with one octant. `ANY`: stop each ray at its first hit (its
     /// `hits[i].t` is then finite when occluded); else closest hits.
     #[target_feature(enable = "avx2,popcnt,lzcnt,bmi1")]
@@ -233,29 +283,32 @@ mod avx2 {
         hits: &mut [RayHit],
     ) {
         let n = rays.len();
-        let lanes = |f: &dyn Fn(&Ray) -> f32, pad: f32| {
-            let mut a = [pad; PACKET];
-            for (x, r) in a.iter_mut().zip(rays) {
-                *x = f(r);
+        // The rays in lanes: origin, inverse direction, direction (x, y, z), tmin, tmax. Unused lanes never
+        // hit (tmax = −∞).
+        let mut soa = [[0.0f32; PACKET]; 11];
+        soa[10] = [f32::NEG_INFINITY; PACKET];
+        for (i, r) in rays.iter().enumerate() {
+            let v = [r.origin, r.inv_direction, r.direction];
+            for (k, a) in v.iter().enumerate() {
+                soa[3 * k][i] = a.x;
+                soa[3 * k + 1][i] = a.y;
+                soa[3 * k + 2][i] = a.z;
             }
-            a
-        };
+            soa[9][i] = r.tmin;
+            soa[10][i] = r.tmax;
+        }
         // SAFETY (all loads below): unaligned loads of 8-float arrays.
         let load = |a: &[f32; PACKET]| unsafe { _mm256_loadu_ps(a.as_ptr()) };
-        let (ox, oy, oz) = (
-            load(&lanes(&|r| r.origin.x, 0.0)),
-            load(&lanes(&|r| r.origin.y, 0.0)),
-            load(&lanes(&|r| r.origin.z, 0.0)),
-        );
-        let (ix, iy, iz) = (
-            load(&lanes(&|r| r.inv_direction.x, 0.0)),
-            load(&lanes(&|r| r.inv_direction.y, 0.0)),
-            load(&lanes(&|r| r.inv_direction.z, 0.0)),
-        );
-        // Unused lanes never hit (tmax = −∞).
-        let mut tmax = lanes(&|r| r.tmax, f32::NEG_INFINITY);
-        let mut local = [Ray::new_inf(Vec3A::ZERO, Vec3A::Z); PACKET];
-        local[..n].copy_from_slice(rays);
+        let (ox, oy, oz) = (load(&soa[0]), load(&soa[1]), load(&soa[2]));
+        let (ix, iy, iz) = (load(&soa[3]), load(&soa[4]), load(&soa[5]));
+        let rays8 = RayLanes {
+            o: [ox, oy, oz],
+            d: [load(&soa[6]), load(&soa[7]), load(&soa[8])],
+            tmin: load(&soa[9]),
+        };
+        // The rays' own tmax, against which an occlusion query tests triangles.
+        let tmax_any = load(&soa[10]);
+        let mut tmax = soa[10];
         for h in hits.iter_mut() {
             *h = RayHit::none();
         }
@@ -339,22 +392,22 @@ mod avx2 {
                 // Leaf: its triangles against the rays that hit it.
                 let first = node.primitive_base_idx + (meta & 0x1f) as u32;
                 for id in first..first + (meta & 0xe0).count_ones() {
-                    let tri = &tris[id as usize];
-                    let mut m = mask & !done;
+                    let bound = if ANY { tmax_any } else { load(&tmax) };
+                    let (t8, mut m) = triangle_hits(&tris[id as usize], &rays8, bound);
+                    m &= mask & !done;
+                    let mut t = [0.0f32; PACKET];
+                    // SAFETY: stores 8 floats into an 8-float array.
+                    unsafe { _mm256_storeu_ps(t.as_mut_ptr(), t8) };
                     while m != 0 {
                         let i = m.trailing_zeros() as usize;
                         m &= m - 1;
-                        let t = tri.intersect(&local[i]);
-                        if t < local[i].tmax {
-                            hits[i].primitive_id = id;
-                            hits[i].t = t;
-                            if ANY {
-                                done |= 1 << i;
-                                tmax[i] = f32::NEG_INFINITY;
-                            } else {
-                                local[i].tmax = t;
-                                tmax[i] = t;
-                            }
+                        hits[i].primitive_id = id;
+                        hits[i].t = t[i];
+                        if ANY {
+                            done |= 1 << i;
+                            tmax[i] = f32::NEG_INFINITY;
+                        } else {
+                            tmax[i] = t[i];
                         }
                     }
                 }
