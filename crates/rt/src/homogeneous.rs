@@ -81,6 +81,22 @@ pub struct ModeGeometry<'a> {
     pub lam_par: &'a [f64],
     /// `Λ_{m+2r+p}^m(-μ0)` at `lam0_par[p nh + r]`.
     pub lam0_par: &'a [f64],
+    /// The table of the nodes transposed: `Λ_{m+2r+p}^m(μ_j)` at `lam_par_t[(p nh + r) nn + j]`.
+    pub lam_par_t: &'a [f64],
+}
+
+/// Writes the transpose of the node table `lam_par` ([`ModeGeometry::lam_par`], `nn` nodes) to
+/// `out[(p nh + r) nn + j]` ([`ModeGeometry::lam_par_t`]).
+pub fn transpose_parity(lam_par: &[f64], nn: usize, nh: usize, out: &mut Vec<f64>) {
+    out.clear();
+    out.resize(2 * nh * nn, 0.0);
+    for j in 0..nn {
+        for p in 0..2 {
+            for r in 0..nh {
+                out[(p * nh + r) * nn + j] = lam_par[(2 * j + p) * nh + r];
+            }
+        }
+    }
 }
 
 /// Writes `lam[m + 2r + p]` (`p = 0, 1`, zero beyond `lam`) to `out[p nh + r]`, the parity-split layout
@@ -182,7 +198,10 @@ impl LayerMode {
                 }
             }
         }
-        // the symmetric A (odd parity of l + m) and B (even parity)
+        // the symmetric A (odd parity of l + m) and B (even parity) as products with the transposed
+        // Legendre table `lam_par_t` (rows of fixed length nn);
+        // the lower triangles are kept and mirrored, so both are exactly symmetric
+        let ltab = geo.lam_par_t;
         let la = &mut self.la;
         let bm = &mut self.bm;
         la.clear();
@@ -194,15 +213,25 @@ impl LayerMode {
                 &self.ya[2 * i * nh..2 * i * nh + ne],
                 &self.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no],
             );
-            for j in 0..=i {
-                let (le, lo) = (
-                    &geo.lam_par[2 * j * nh..2 * j * nh + ne],
-                    &geo.lam_par[(2 * j + 1) * nh..(2 * j + 1) * nh + no],
-                );
-                let ss = geo.s[i] * geo.s[j];
-                let d = if i == j { 1.0 / geo.mu[i] } else { 0.0 };
-                la[i * nn + j] = d - ss * dot(yo, lo);
-                bm[i * nn + j] = d - ss * dot(ye, le);
+            let (ai, bi) = (&mut la[i * nn..(i + 1) * nn], &mut bm[i * nn..(i + 1) * nn]);
+            for (r, &y) in yo.iter().enumerate() {
+                axpy(ai, y, &ltab[(nh + r) * nn..(nh + r + 1) * nn]);
+            }
+            for (r, &y) in ye.iter().enumerate() {
+                axpy(bi, y, &ltab[r * nn..(r + 1) * nn]);
+            }
+            let si = geo.s[i];
+            for j in 0..nn {
+                let ss = si * geo.s[j];
+                ai[j] = -ss * ai[j];
+                bi[j] = -ss * bi[j];
+            }
+            let d = 1.0 / geo.mu[i];
+            ai[i] += d;
+            bi[i] += d;
+        }
+        for i in 0..nn {
+            for j in 0..i {
                 bm[j * nn + i] = bm[i * nn + j];
             }
         }
@@ -230,8 +259,9 @@ impl LayerMode {
                     *v = 0.0;
                 }
                 let rj = &*rj;
+                let inv = 1.0 / d;
                 for ri in tail.chunks_exact_mut(nn) {
-                    ri[j] = (ri[j] - dot(&ri[..j], &rj[..j])) / d;
+                    ri[j] = (ri[j] - dot(&ri[..j], &rj[..j])) * inv;
                 }
             }
         }
@@ -253,21 +283,26 @@ impl LayerMode {
                 }
             }
         } else {
-            // C = Lᵀ B L (symmetric): with `t = (B L)ᵀ = Lᵀ B`, `C_ij = Σ_k Lᵀ_ik t_jk`
+            // C = Lᵀ B L: `t = B L` and `C_i = Σ_{k ≥ i} L_ki t_k` row by row (axpy form over rows of
+            // fixed length, the zeros above the diagonal of L included), then mirrored
             let t = &mut self.t;
             t.clear();
             t.resize(nn * nn, 0.0);
             for i in 0..nn {
-                let bi = &bm[i * nn..(i + 1) * nn];
-                for j in 0..nn {
-                    t[j * nn + i] = dot(&bi[j..], &lt[j * nn + j..(j + 1) * nn]);
+                let ti = &mut t[i * nn..(i + 1) * nn];
+                for k in 0..nn {
+                    axpy(ti, bm[i * nn + k], &la[k * nn..(k + 1) * nn]);
                 }
             }
             for i in 0..nn {
-                for j in 0..=i {
-                    let v = dot(&lt[i * nn + i..(i + 1) * nn], &t[j * nn + i..(j + 1) * nn]);
-                    cmat[i * nn + j] = v;
-                    cmat[j * nn + i] = v;
+                let ci = &mut cmat[i * nn..(i + 1) * nn];
+                for k in i..nn {
+                    axpy(ci, la[k * nn + i], &t[k * nn..(k + 1) * nn]);
+                }
+            }
+            for i in 0..nn {
+                for j in 0..i {
+                    cmat[i * nn + j] = cmat[j * nn + i];
                 }
             }
         }
@@ -481,6 +516,8 @@ mod tests {
         }
         let mut lam0_par = vec![0.0; 2 * nh];
         split_parity(&lam0, m, nh, &mut lam0_par);
+        let mut lam_par_t = Vec::new();
+        transpose_parity(&lam_par, nn, nh, &mut lam_par_t);
         let s: Vec<f64> = (0..nn).map(|i| (c[i] / mu[i]).sqrt()).collect();
         let v: Vec<f64> = (0..nn).map(|i| (c[i] * mu[i]).sqrt()).collect();
         let geo = ModeGeometry {
@@ -496,6 +533,7 @@ mod tests {
             nh,
             lam_par: &lam_par,
             lam0_par: &lam0_par,
+            lam_par_t: &lam_par_t,
         };
         let mut lm = LayerMode::default();
         lm.homogeneous(&geo, ssa, chi, umu0).unwrap();
