@@ -341,7 +341,8 @@ impl SkyDome {
         if phi < 0.0 {
             phi += 2.0 * PI;
         }
-        let ia = ((phi / self.dphi() + 0.5).floor() as usize) % self.n_azimuth;
+        // phi ≥ 0: the truncating cast is floor.
+        let ia = ((phi / self.dphi() + 0.5) as usize) % self.n_azimuth;
         iz * self.n_azimuth + ia
     }
 

@@ -37,12 +37,9 @@ impl Texture {
     /// Texel index at scene-frame ground position (x, y), clamped to the grid.
     #[inline]
     pub fn texel_at(&self, x: f64, y: f64) -> usize {
-        let c = (x / self.gsd_m + self.nx as f64 / 2.0)
-            .floor()
-            .clamp(0.0, (self.nx - 1) as f64) as usize;
-        let r = (self.ny as f64 / 2.0 - y / self.gsd_m)
-            .floor()
-            .clamp(0.0, (self.ny - 1) as f64) as usize;
+        // Clamping first makes the truncating cast equal to floor (and NaN maps to 0 either way).
+        let c = (x / self.gsd_m + self.nx as f64 / 2.0).clamp(0.0, (self.nx - 1) as f64) as usize;
+        let r = (self.ny as f64 / 2.0 - y / self.gsd_m).clamp(0.0, (self.ny - 1) as f64) as usize;
         r * self.nx + c
     }
     /// Number of texels.

@@ -38,6 +38,10 @@ pub struct Args {
     /// Python interpreter that can `import mitsuba` (3.x) for the comparison.
     #[arg(long, default_value = "python3")]
     pub python: String,
+    /// Renders per renderer and thread count in the peer table (chimes and Mitsuba alternately); the
+    /// fastest of each by CPU time is kept, so a load spike on the shared machine hits neither alone.
+    #[arg(long, default_value_t = 1)]
+    pub repeats: usize,
     /// The Mitsuba driver script.
     #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/notebooks/mitsuba_render_driver.py"))]
     pub peer_driver: PathBuf,
@@ -369,6 +373,33 @@ struct PeerTiming {
     rr_depth: u32,
 }
 
+/// Run the Mitsuba driver; None (with a message) when it cannot run or fails.
+fn run_peer(args: &Args, cmd: &mut std::process::Command) -> anyhow::Result<Option<PeerTiming>> {
+    match cmd.output() {
+        Ok(o) if o.status.success() => {
+            let line = String::from_utf8_lossy(&o.stdout);
+            Ok(Some(
+                serde_json::from_str::<PeerTiming>(line.trim())
+                    .with_context(|| format!("Mitsuba driver output {line:?}"))?,
+            ))
+        }
+        Ok(o) => {
+            let err = String::from_utf8_lossy(&o.stderr);
+            println!(
+                "Mitsuba not measured ({} {}): {}",
+                args.python,
+                args.peer_driver.display(),
+                err.trim().lines().last().unwrap_or("no message")
+            );
+            Ok(None)
+        }
+        Err(e) => {
+            println!("Mitsuba not measured: cannot run {}: {e}", args.python);
+            Ok(None)
+        }
+    }
+}
+
 /// Write one array as `.npy`, atomically.
 fn write_npy(array: &impl ndarray_npy::WriteNpyExt, path: &Path) -> anyhow::Result<()> {
     let mut f = chimes::io::atomic::AtomicFile::create(path)?;
@@ -429,8 +460,50 @@ fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
     );
     println!("|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
-    for &n in threads {
-        let c = time_render(&scene, &s, n)?;
+    'threads: for &n in threads {
+        let (mut best_c, mut best_p): (Option<Timing>, Option<PeerTiming>) = (None, None);
+        for _ in 0..args.repeats.max(1) {
+            let c = time_render(&scene, &s, n)?;
+            if best_c.as_ref().is_none_or(|b| c.cpu_s < b.cpu_s) {
+                best_c = Some(c);
+            }
+            let mut cmd = std::process::Command::new(&args.python);
+            cmd.arg(&args.peer_driver)
+                .args(["--positions", &pos_path.to_string_lossy()])
+                .args(["--faces", &face_path.to_string_lossy()])
+                .args([
+                    "--size",
+                    &args.size.to_string(),
+                    "--spp",
+                    &args.spp.to_string(),
+                ])
+                .args(["--pixel-gsd", &s.gsd_m.to_string()])
+                .args(["--sensor-z", &scene.sensor_z().to_string()])
+                .args(["--focus-z", &scene.focus_z.to_string()])
+                .args(["--threads", &n.to_string()])
+                .args(["--max-depth", &max_depth.to_string()])
+                .args(["--rr-depth", &rr_depth.to_string()])
+                .args(["--sun-zenith", "37.5", "--sun-azimuth", "199.88"])
+                .args(["--sun-irradiance", &(1500.0 * 0.8 / mu_s).to_string()])
+                .args(["--sky-radiance", &PEER_SKY_RADIANCE.to_string()])
+                .args(["--reflectance", &PEER_REFLECTANCE.to_string()]);
+            let Some(peer) = run_peer(args, &mut cmd)? else {
+                break 'threads;
+            };
+            if (peer.max_depth, peer.rr_depth) != (max_depth, rr_depth) {
+                anyhow::bail!(
+                    "Mitsuba ran max_depth {} rr_depth {}, expected {max_depth} {rr_depth}",
+                    peer.max_depth,
+                    peer.rr_depth
+                );
+            }
+            if best_p.as_ref().is_none_or(|b| peer.cpu_s < b.cpu_s) {
+                best_p = Some(peer);
+            }
+        }
+        let (Some(c), Some(peer)) = (best_c, best_p) else {
+            break;
+        };
         let c_rate = peer_row(
             "chimes",
             n,
@@ -440,55 +513,6 @@ fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
             &format!("{:.2}", c.rays as f64 / c.samples as f64),
             peak_rss_mb(),
         );
-        let out = std::process::Command::new(&args.python)
-            .arg(&args.peer_driver)
-            .args(["--positions", &pos_path.to_string_lossy()])
-            .args(["--faces", &face_path.to_string_lossy()])
-            .args([
-                "--size",
-                &args.size.to_string(),
-                "--spp",
-                &args.spp.to_string(),
-            ])
-            .args(["--pixel-gsd", &s.gsd_m.to_string()])
-            .args(["--sensor-z", &scene.sensor_z().to_string()])
-            .args(["--focus-z", &scene.focus_z.to_string()])
-            .args(["--threads", &n.to_string()])
-            .args(["--max-depth", &max_depth.to_string()])
-            .args(["--rr-depth", &rr_depth.to_string()])
-            .args(["--sun-zenith", "37.5", "--sun-azimuth", "199.88"])
-            .args(["--sun-irradiance", &(1500.0 * 0.8 / mu_s).to_string()])
-            .args(["--sky-radiance", &PEER_SKY_RADIANCE.to_string()])
-            .args(["--reflectance", &PEER_REFLECTANCE.to_string()])
-            .output();
-        let peer = match out {
-            Ok(o) if o.status.success() => {
-                let line = String::from_utf8_lossy(&o.stdout);
-                serde_json::from_str::<PeerTiming>(line.trim())
-                    .with_context(|| format!("Mitsuba driver output {line:?}"))?
-            }
-            Ok(o) => {
-                let err = String::from_utf8_lossy(&o.stderr);
-                println!(
-                    "Mitsuba not measured ({} {}): {}",
-                    args.python,
-                    args.peer_driver.display(),
-                    err.trim().lines().last().unwrap_or("no message")
-                );
-                break;
-            }
-            Err(e) => {
-                println!("Mitsuba not measured: cannot run {}: {e}", args.python);
-                break;
-            }
-        };
-        if (peer.max_depth, peer.rr_depth) != (max_depth, rr_depth) {
-            anyhow::bail!(
-                "Mitsuba ran max_depth {} rr_depth {}, expected {max_depth} {rr_depth}",
-                peer.max_depth,
-                peer.rr_depth
-            );
-        }
         let p_rate = peer_row(
             &format!("Mitsuba {} ({} triangles)", peer.mitsuba, peer.triangles),
             peer.threads,
@@ -499,6 +523,12 @@ fn compare_with_mitsuba(args: &Args, threads: &[usize]) -> anyhow::Result<()> {
             peer.peak_rss_mb,
         );
         rows.push((n, c_rate.1 / p_rate.1, c_rate.0 / p_rate.0));
+    }
+    if args.repeats > 1 {
+        println!(
+            "(each row: the fastest by CPU time of {} renders)",
+            args.repeats
+        );
     }
     for (n, per_cpu, per_wall) in rows {
         println!(
