@@ -7,7 +7,12 @@
 //! escapes and the terrain-reflected light if it hits (one-sample MIS with the mixture pdf, i.e. the
 //! balance heuristic). On glossy vertices the continuation ray also collects the solar disc, weighted
 //! against the sun's next-event estimate by the power heuristic.
+//!
+//! On paths over Lambertian library materials the band work is deferred to the pixel's `ledger` (scalar
+//! weights by material multiset and emitter, expanded once per pixel); a glossy vertex or a texel
+//! reflectance switches the path to the band-vector throughput.
 use crate::accel::{Hit, offset_origin};
+use crate::ledger::{Emitter, Key, Ledger};
 use crate::mesh::SurfaceKind;
 use crate::sampling::{Frame, cosine_hemisphere, power_heuristic};
 use crate::scene::Scene;
@@ -34,6 +39,50 @@ impl Scratch {
             throughput: vec![0.0; bands],
             rho: vec![0.0; bands],
             sample: vec![0.0; bands],
+        }
+    }
+}
+
+/// Where a vertex's emitter terms go: the band-vector accumulator (times the throughput `t_in`, None = 1)
+/// or, on a deferred path, the pixel's ledger.
+struct VertexSink<'a> {
+    acc: &'a mut [f64],
+    t_in: Option<&'a [f64]>,
+    rho: &'a [f64],
+    /// (c, multiset including this vertex's material) on a deferred path.
+    booked: Option<(f64, Key)>,
+    ledger: Option<&'a mut Ledger>,
+}
+
+impl VertexSink<'_> {
+    /// T · (d ρ + s) · E_e · w.
+    #[inline]
+    fn add(&mut self, scene: &Scene, lobe: LobeWeights, e: Emitter, w: f64) {
+        match (self.booked, self.ledger.as_deref_mut()) {
+            (Some((c, key)), Some(l)) => l.add(scene, key, e, c * lobe.diffuse * w),
+            _ => add_reflected(self.acc, self.t_in, self.rho, lobe, scene.emitted(e), w),
+        }
+    }
+
+    /// T · ((a_d ρ + a_s) E_ea + (b_d ρ + b_s) E_eb), one pass over the bands.
+    #[inline]
+    fn pair(&mut self, scene: &Scene, a: LobeWeights, ea: Emitter, b: LobeWeights, eb: Emitter) {
+        match (self.booked, self.ledger.as_deref_mut()) {
+            (Some((c, key)), Some(l)) => {
+                if !a.is_zero() {
+                    l.add(scene, key, ea, c * a.diffuse);
+                }
+                l.add(scene, key, eb, c * b.diffuse);
+            }
+            _ => add_reflected_pair(
+                self.acc,
+                self.t_in,
+                self.rho,
+                a,
+                scene.emitted(ea),
+                b,
+                scene.emitted(eb),
+            ),
         }
     }
 }
@@ -104,7 +153,67 @@ impl PrimaryAux {
     }
 }
 
+/// The sun's next-event sample at a path's first vertex, drawn and its shadow ray traced ahead of
+/// [`Scene::shade_surface`] (the renderer traces the shadow rays of a pixel's samples as packets).
+#[derive(Debug, Clone, Copy)]
+pub struct SunSample {
+    /// Direction drawn on the solar disc (scene frame).
+    pub wi_w: DVec3,
+    /// Whether the shadow ray reached the sun (false when none was needed).
+    pub visible: bool,
+}
+
 impl Scene {
+    /// Draw a direction on the solar disc for next-event estimation at a vertex with local `frame`,
+    /// outgoing local direction `wo` and `brdf`: (world direction, local direction, BRDF lobe weights).
+    /// The weights are zero when the direction lies below the surface or the BRDF reflects none of it;
+    /// otherwise a shadow ray is needed.
+    #[inline]
+    pub fn sun_next_event(
+        &self,
+        frame: &Frame,
+        wo: DVec3,
+        brdf: crate::brdf::Brdf,
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> (DVec3, DVec3, LobeWeights) {
+        let wi_w = self.sun.sample(rng.random(), rng.random());
+        let wi = frame.to_local(wi_w);
+        (wi_w, wi, self.sun_reflection(brdf, wo, wi))
+    }
+
+    /// BRDF lobe weights towards a local sun direction (zero below the surface).
+    #[inline]
+    fn sun_reflection(&self, brdf: crate::brdf::Brdf, wo: DVec3, wi: DVec3) -> LobeWeights {
+        if wi.z > 0.0 {
+            brdf.eval(wo, wi)
+        } else {
+            LobeWeights::ZERO
+        }
+    }
+
+    /// The first-vertex sun sample of a camera ray `dir` hitting at `hit`: (direction, shadow ray needed).
+    pub fn first_sun_sample(
+        &self,
+        hit: &Hit,
+        dir: DVec3,
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> (DVec3, bool) {
+        let (_, brdf) = self.material_at(hit);
+        let frame = Frame::from_normal(hit.normal);
+        let (wi_w, _, f) = self.sun_next_event(&frame, frame.to_local(-dir), brdf, rng);
+        (wi_w, !f.is_zero())
+    }
+
+    /// The spectrum of an emitter.
+    #[inline]
+    pub fn emitted(&self, e: Emitter) -> &[f64] {
+        match e {
+            Emitter::Sun => &self.sun.irradiance_normal,
+            Emitter::Sky(cell) => self.sky.radiance(cell),
+            Emitter::Outside => &self.outside_radiance,
+        }
+    }
+
     /// Reflectance source and BRDF at a hit.
     #[inline]
     pub fn material_at(&self, hit: &Hit) -> (ReflectanceRef, crate::brdf::Brdf) {
@@ -133,6 +242,8 @@ impl Scene {
         acc: &mut [f64],
         counts: &mut RayCounts,
         mut aux: Option<&mut PrimaryAux>,
+        first_sun: Option<SunSample>,
+        mut ledger: Option<&mut Ledger>,
     ) {
         let Scratch {
             throughput,
@@ -140,14 +251,43 @@ impl Scene {
             ..
         } = scratch;
         let mut first = !weighted;
+        // Deferred band work (see `ledger`): T = c · Π ρ over the multiset `key` while every vertex so far
+        // is a Lambertian library material; None once the path carries the band vector `throughput`.
+        let mut deferred = (!weighted && ledger.is_some()).then_some((1.0, Key::EMPTY));
         for depth in 0..=settings.max_bounces {
             let (rref, brdf) = self.material_at(&hit);
-            let rho = self.surfaces.reflectance(rref, rho_buf);
+            let diffuse = brdf.is_lambertian();
+            // (c, multiset after this vertex) when the path stays deferred; else switch to the band vector.
+            let booked = match (deferred, rref) {
+                (Some((c, key)), ReflectanceRef::Material(id)) if diffuse => {
+                    key.with(id).map(|k| (c, k))
+                }
+                _ => None,
+            };
+            if booked.is_none() {
+                if let (Some((c, key)), Some(l)) = (deferred.take(), ledger.as_deref_mut()) {
+                    // An empty multiset has c = 1: T = 1 is the `first` state.
+                    if !key.is_empty() {
+                        l.expand(self, key, c, throughput);
+                        first = false;
+                    }
+                }
+            }
+            let rho = match booked {
+                Some(_) => &[][..],
+                None => self.surfaces.reflectance(rref, rho_buf),
+            };
             let frame = Frame::from_normal(hit.normal);
             let wo = frame.to_local(-dir);
             let origin = offset_origin(hit.point, hit.normal);
             let t_in = if first { None } else { Some(&throughput[..]) };
-            let diffuse = brdf.is_lambertian();
+            let mut out = VertexSink {
+                acc: &mut *acc,
+                t_in,
+                rho,
+                booked,
+                ledger: ledger.as_deref_mut(),
+            };
 
             // The continuation ray is drawn from the sky sampler (∝ L cosθ) with probability `p_sky`, else
             // from the BRDF sampler (cosine-weighted on diffuse vertices, so terrain below the horizon and
@@ -175,21 +315,35 @@ impl Scene {
             // Next-event estimation: the solar disc. Diffuse vertices take the sun from here alone; glossy
             // ones weight it against the continuation ray's mixture (power heuristic). Its contribution is
             // added together with the sky's below (one pass over the bands).
-            let wi_w = self.sun.sample(rng.random(), rng.random());
-            let wi = frame.to_local(wi_w);
+            // The first vertex's sample and shadow ray may have been traced ahead (`first_sun`).
+            let (wi_w, wi, f, traced) = match (depth, first_sun) {
+                (0, Some(s)) => {
+                    let wi = frame.to_local(s.wi_w);
+                    (
+                        s.wi_w,
+                        wi,
+                        self.sun_reflection(brdf, wo, wi),
+                        Some(s.visible),
+                    )
+                }
+                _ => {
+                    let (wi_w, wi, f) = self.sun_next_event(&frame, wo, brdf, rng);
+                    (wi_w, wi, f, None)
+                }
+            };
             let mut sun_term = LobeWeights::ZERO;
-            if wi.z > 0.0 {
-                let f = brdf.eval(wo, wi);
-                if !f.is_zero() {
+            if !f.is_zero() {
+                let visible = traced.unwrap_or_else(|| {
                     counts.shadow += 1;
-                    if self.accel.unoccluded(origin, wi_w, f64::INFINITY) {
-                        let w = if diffuse {
-                            1.0
-                        } else {
-                            power_heuristic(self.sun.pdf(), mixture_pdf(wi, cell_of(wi_w), wi_w.z))
-                        };
-                        sun_term = f.scaled(wi.z * w);
-                    }
+                    self.accel.unoccluded(origin, wi_w, f64::INFINITY)
+                });
+                if visible {
+                    let w = if diffuse {
+                        1.0
+                    } else {
+                        power_heuristic(self.sun.pdf(), mixture_pdf(wi, cell_of(wi_w), wi_w.z))
+                    };
+                    sun_term = f.scaled(wi.z * w);
                 }
             }
             if depth == 0 {
@@ -256,46 +410,50 @@ impl Scene {
                         if let (0, Some(a)) = (depth, aux.as_deref_mut()) {
                             a.add_sky(self.sky.dop(cell), self.sky.radiance(cell), k);
                         }
-                        add_reflected_pair(
-                            acc,
-                            t_in,
-                            rho,
+                        out.pair(
+                            self,
                             sun_term,
-                            &self.sun.irradiance_normal,
+                            Emitter::Sun,
                             f.scaled(k),
-                            self.sky.radiance(cell),
+                            Emitter::Sky(cell),
                         );
                         sun_term = LobeWeights::ZERO;
                         if !diffuse && self.sun.contains(wi_w) {
                             let w = power_heuristic(pdf, self.sun.pdf());
-                            add_reflected(
-                                acc,
-                                t_in,
-                                rho,
-                                f,
-                                &self.sun.irradiance_normal,
-                                k * w * self.sun.pdf(),
-                            );
+                            out.add(self, f, Emitter::Sun, k * w * self.sun.pdf());
                         }
                     }
-                    None => add_reflected(acc, t_in, rho, f, &self.outside_radiance, k),
+                    None => out.add(self, f, Emitter::Outside, k),
                 }
                 None
             };
             if !sun_term.is_zero() {
-                add_reflected(acc, t_in, rho, sun_term, &self.sun.irradiance_normal, 1.0);
+                out.add(self, sun_term, Emitter::Sun, 1.0);
             }
             let Some((h, wi_w, f, pdf)) = next else {
                 break;
             };
-            update_throughput(throughput, first, rho, f.scaled(1.0 / pdf));
-            first = false;
+            let f = f.scaled(1.0 / pdf);
+            match booked {
+                Some((c, key)) => deferred = Some((c * f.diffuse, key)),
+                None => {
+                    update_throughput(throughput, first, rho, f);
+                    first = false;
+                }
+            }
             if depth + 1 >= settings.rr_depth {
-                let q = crate::spectrum::max(throughput).min(0.95);
+                let t_max = match (deferred, ledger.as_deref_mut()) {
+                    (Some((c, key)), Some(l)) => c * l.max_product(self, key),
+                    _ => crate::spectrum::max(throughput),
+                };
+                let q = t_max.min(0.95);
                 if q <= 0.0 || rng.random::<f64>() >= q {
                     break;
                 }
-                throughput.iter_mut().for_each(|t| *t /= q);
+                match &mut deferred {
+                    Some((c, _)) => *c /= q,
+                    None => throughput.iter_mut().for_each(|t| *t /= q),
+                }
             }
             hit = h;
             dir = wi_w;

@@ -303,6 +303,35 @@ impl SkyDome {
         self.rebuild_distribution();
     }
 
+    /// Add `other · factor[b]` cell by cell (both domes on the same grid); the degree of polarisation is
+    /// dropped, since the sum's is unknown.
+    pub fn add_dome_scaled(&mut self, other: &SkyDome, factor: &[f64]) -> Result<(), RenderError> {
+        if other.bands != self.bands
+            || other.n_azimuth != self.n_azimuth
+            || other.mu_edges != self.mu_edges
+            || factor.len() != self.bands
+        {
+            return Err(RenderError::invalid(
+                "sky",
+                "domes to add need the same grid and band count",
+            ));
+        }
+        let nb = self.bands;
+        for (own, add) in self
+            .radiance
+            .chunks_exact_mut(nb)
+            .zip(other.radiance.chunks_exact(nb))
+        {
+            for b in 0..nb {
+                own[b] = (own[b] + add[b] * factor[b]).max(0.0);
+            }
+        }
+        self.dop = None;
+        self.dop_cell = vec![0.0; self.cells()];
+        self.rebuild_distribution();
+        Ok(())
+    }
+
     /// Cell index of an upward direction (`dir.z > 0`).
     pub fn cell_of(&self, dir: DVec3) -> usize {
         let mu = dir.z.clamp(0.0, 1.0);
@@ -312,8 +341,15 @@ impl SkyDome {
         if phi < 0.0 {
             phi += 2.0 * PI;
         }
-        let ia = ((phi / self.dphi() + 0.5).floor() as usize) % self.n_azimuth;
+        // phi ≥ 0: the truncating cast is floor.
+        let ia = ((phi / self.dphi() + 0.5) as usize) % self.n_azimuth;
         iz * self.n_azimuth + ia
+    }
+
+    /// True when every cell has the same spectrum (an isotropic dome).
+    pub fn is_uniform(&self) -> bool {
+        let (first, rest) = self.radiance.split_at(self.bands);
+        rest.chunks(self.bands).all(|c| c == first)
     }
 
     /// Radiance of a cell per band.
@@ -352,9 +388,10 @@ impl SkyDome {
         let mu = (m0 * m0 + (m1 * m1 - m0 * m0) * u[1])
             .sqrt()
             .clamp(1e-6, 1.0);
-        let phi = (ia as f64 - 0.5 + u[2]) * self.dphi();
+        let (sin_p, cos_p) =
+            crate::sampling::sin_cos_turns((ia as f64 - 0.5 + u[2]) / self.n_azimuth as f64);
         let s = (1.0 - mu * mu).max(0.0).sqrt();
-        let dir = DVec3::new(s * phi.sin(), s * phi.cos(), mu);
+        let dir = DVec3::new(s * sin_p, s * cos_p, mu);
         (dir, c, p * mu / self.cell_cos_integral(iz))
     }
 }

@@ -6,7 +6,8 @@
 //! (eigen-solution, boundary-condition sweep) are compiled twice, for the baseline x86-64 target
 //! and for AVX2 (`avx2_dispatch!`); the AVX2 copy runs when the CPU has it. Both copies perform the
 //! same floating-point operations in the same order (no fused multiply-adds are requested), so the
-//! results do not depend on the CPU.
+//! results do not depend on the CPU. The same routines take their sizes through [`Dim`], so that
+//! `with_streams!` can instantiate them with the sizes of 2–32 streams as constants.
 
 /// `Σ a_i b_i` over the shorter of the two slices, with four partial sums.
 #[inline(always)]
@@ -35,6 +36,74 @@ pub fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
         *r += a * v;
     }
 }
+
+/// A matrix dimension: a run-time `usize`, or [`Fixed`] when it is known at compile time.
+///
+/// The hot routines take their sizes through this trait and are instantiated for the stream counts
+/// the scenes use (`with_streams!`): with the size a constant, the compiler unrolls the short inner
+/// loops (`nstr/2 ≤ 16` elements) and drops most index arithmetic and bounds checks, which dominate
+/// at these sizes. The operations and their order are the same for every instance, so the results
+/// are identical bit for bit.
+pub trait Dim: Copy {
+    /// The size.
+    fn get(self) -> usize;
+}
+
+impl Dim for usize {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self
+    }
+}
+
+/// A dimension fixed at compile time.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Fixed<const N: usize>;
+
+impl<const N: usize> Dim for Fixed<N> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        N
+    }
+}
+
+/// Runs `$body` with `$nn`, `$n2` and `$w` bound to the dimensions `nn`, `2 nn` and `nn + 1` — as
+/// [`Fixed`] constants for `nn` = 1, 2, 4, 8, 16 (2 to 32 streams), else as run-time `usize`.
+macro_rules! with_streams {
+    ($n:expr, |$nn:ident| $body:expr) => {
+        $crate::dense::with_streams!($n, |$nn, _n2, _w| $body)
+    };
+    ($n:expr, |$nn:ident, $n2:ident, $w:ident| $body:expr) => {{
+        use $crate::dense::Fixed;
+        match $n {
+            1 => {
+                let ($nn, $n2, $w) = (Fixed::<1>, Fixed::<2>, Fixed::<2>);
+                $body
+            }
+            2 => {
+                let ($nn, $n2, $w) = (Fixed::<2>, Fixed::<4>, Fixed::<3>);
+                $body
+            }
+            4 => {
+                let ($nn, $n2, $w) = (Fixed::<4>, Fixed::<8>, Fixed::<5>);
+                $body
+            }
+            8 => {
+                let ($nn, $n2, $w) = (Fixed::<8>, Fixed::<16>, Fixed::<9>);
+                $body
+            }
+            16 => {
+                let ($nn, $n2, $w) = (Fixed::<16>, Fixed::<32>, Fixed::<17>);
+                $body
+            }
+            n => {
+                let ($nn, $n2, $w) = (n, 2 * n, n + 1);
+                $body
+            }
+        }
+    }};
+}
+pub(crate) use with_streams;
 
 /// True if the CPU has AVX2 (the detection is cached by the standard library).
 #[inline]

@@ -20,7 +20,7 @@
 //! Conservative scattering (`k² ≈ 0` in mode 0) makes the pair `e^{±kτ}` degenerate; it is replaced
 //! by the exact pair `I = 1` and `I(±μ_i) = τ ± h_i` with `(1 - D_odd W) h = μ` (error `O(k² τ²)`).
 use crate::RtError;
-use crate::dense::{avx2_dispatch, axpy, dot};
+use crate::dense::{Dim, avx2_dispatch, axpy, dot, with_streams};
 use crate::symeig::SymEigen;
 
 /// Below this `k²` the smallest mode-0 pair is treated as conservative (`O(k²τ²) ≤ 4e-10` for τ ≤ 200).
@@ -33,9 +33,9 @@ const K2_NOISE_EPS: f64 = 32.0;
 pub struct LayerMode {
     /// Eigenvalues `k_j >= 0`.
     pub k: Vec<f64>,
-    /// `G⁺_j(d)` at `g[j * 2nn + d]`: direction `d < nn` is `+μ_d` (up), `d >= nn` is `-μ_{d-nn}` (down).
-    /// The solution for `-k_j` is the same vector with the hemispheres swapped.
-    pub g: Vec<f64>,
+    /// `G⁺_j(d)` at `gt[d * nn + j]`: direction `d < nn` is `+μ_d` (up), `d >= nn` is `-μ_{d-nn}`
+    /// (down). The solution for `-k_j` is the same vector with the hemispheres swapped.
+    pub gt: Vec<f64>,
     /// If true, pair 0 is the conservative pair: column "top" is `1`, column "bottom" is `(t - a) ± h`.
     pub conservative: bool,
     /// `h_i` of the conservative pair.
@@ -81,6 +81,22 @@ pub struct ModeGeometry<'a> {
     pub lam_par: &'a [f64],
     /// `Λ_{m+2r+p}^m(-μ0)` at `lam0_par[p nh + r]`.
     pub lam0_par: &'a [f64],
+    /// The table of the nodes transposed: `Λ_{m+2r+p}^m(μ_j)` at `lam_par_t[(p nh + r) nn + j]`.
+    pub lam_par_t: &'a [f64],
+}
+
+/// Writes the transpose of the node table `lam_par` ([`ModeGeometry::lam_par`], `nn` nodes) to
+/// `out[(p nh + r) nn + j]` ([`ModeGeometry::lam_par_t`]).
+pub fn transpose_parity(lam_par: &[f64], nn: usize, nh: usize, out: &mut Vec<f64>) {
+    out.clear();
+    out.resize(2 * nh * nn, 0.0);
+    for j in 0..nn {
+        for p in 0..2 {
+            for r in 0..nh {
+                out[(p * nh + r) * nn + j] = lam_par[(2 * j + p) * nh + r];
+            }
+        }
+    }
 }
 
 /// Writes `lam[m + 2r + p]` (`p = 0, 1`, zero beyond `lam`) to `out[p nh + r]`, the parity-split layout
@@ -144,7 +160,21 @@ impl LayerMode {
         chi_s: &[f64],
         umu0: f64,
     ) -> Result<f64, RtError> {
-        let (nn, nstr, m, nh) = (geo.nn, geo.nstr, geo.m, geo.nh);
+        with_streams!(geo.nn, |nd| self
+            .homogeneous_sized(geo, ssa_s, chi_s, umu0, nd))
+    }
+
+    #[inline(always)]
+    fn homogeneous_sized<D: Dim>(
+        &mut self,
+        geo: &ModeGeometry,
+        ssa_s: f64,
+        chi_s: &[f64],
+        umu0: f64,
+        nd: D,
+    ) -> Result<f64, RtError> {
+        let (nn, nstr, m, nh) = (nd.get(), geo.nstr, geo.m, geo.nh);
+        debug_assert_eq!(nn, geo.nn);
         self.gl.clear();
         self.gl
             .extend((0..nstr).map(|l| ssa_s * (2 * l + 1) as f64 * chi_s[l]));
@@ -168,7 +198,10 @@ impl LayerMode {
                 }
             }
         }
-        // the symmetric A (odd parity of l + m) and B (even parity)
+        // the symmetric A (odd parity of l + m) and B (even parity) as products with the transposed
+        // Legendre table `lam_par_t` (rows of fixed length nn);
+        // the lower triangles are kept and mirrored, so both are exactly symmetric
+        let ltab = geo.lam_par_t;
         let la = &mut self.la;
         let bm = &mut self.bm;
         la.clear();
@@ -180,15 +213,25 @@ impl LayerMode {
                 &self.ya[2 * i * nh..2 * i * nh + ne],
                 &self.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no],
             );
-            for j in 0..=i {
-                let (le, lo) = (
-                    &geo.lam_par[2 * j * nh..2 * j * nh + ne],
-                    &geo.lam_par[(2 * j + 1) * nh..(2 * j + 1) * nh + no],
-                );
-                let ss = geo.s[i] * geo.s[j];
-                let d = if i == j { 1.0 / geo.mu[i] } else { 0.0 };
-                la[i * nn + j] = d - ss * dot(yo, lo);
-                bm[i * nn + j] = d - ss * dot(ye, le);
+            let (ai, bi) = (&mut la[i * nn..(i + 1) * nn], &mut bm[i * nn..(i + 1) * nn]);
+            for (r, &y) in yo.iter().enumerate() {
+                axpy(ai, y, &ltab[(nh + r) * nn..(nh + r + 1) * nn]);
+            }
+            for (r, &y) in ye.iter().enumerate() {
+                axpy(bi, y, &ltab[r * nn..(r + 1) * nn]);
+            }
+            let si = geo.s[i];
+            for j in 0..nn {
+                let ss = si * geo.s[j];
+                ai[j] = -ss * ai[j];
+                bi[j] = -ss * bi[j];
+            }
+            let d = 1.0 / geo.mu[i];
+            ai[i] += d;
+            bi[i] += d;
+        }
+        for i in 0..nn {
+            for j in 0..i {
                 bm[j * nn + i] = bm[i * nn + j];
             }
         }
@@ -216,8 +259,9 @@ impl LayerMode {
                     *v = 0.0;
                 }
                 let rj = &*rj;
+                let inv = 1.0 / d;
                 for ri in tail.chunks_exact_mut(nn) {
-                    ri[j] = (ri[j] - dot(&ri[..j], &rj[..j])) / d;
+                    ri[j] = (ri[j] - dot(&ri[..j], &rj[..j])) * inv;
                 }
             }
         }
@@ -239,21 +283,26 @@ impl LayerMode {
                 }
             }
         } else {
-            // C = Lᵀ B L (symmetric): with `t = (B L)ᵀ = Lᵀ B`, `C_ij = Σ_k Lᵀ_ik t_jk`
+            // C = Lᵀ B L: `t = B L` and `C_i = Σ_{k ≥ i} L_ki t_k` row by row (axpy form over rows of
+            // fixed length, the zeros above the diagonal of L included), then mirrored
             let t = &mut self.t;
             t.clear();
             t.resize(nn * nn, 0.0);
             for i in 0..nn {
-                let bi = &bm[i * nn..(i + 1) * nn];
-                for j in 0..nn {
-                    t[j * nn + i] = dot(&bi[j..], &lt[j * nn + j..(j + 1) * nn]);
+                let ti = &mut t[i * nn..(i + 1) * nn];
+                for k in 0..nn {
+                    axpy(ti, bm[i * nn + k], &la[k * nn..(k + 1) * nn]);
                 }
             }
             for i in 0..nn {
-                for j in 0..=i {
-                    let v = dot(&lt[i * nn + i..(i + 1) * nn], &t[j * nn + i..(j + 1) * nn]);
-                    cmat[i * nn + j] = v;
-                    cmat[j * nn + i] = v;
+                let ci = &mut cmat[i * nn..(i + 1) * nn];
+                for k in i..nn {
+                    axpy(ci, la[k * nn + i], &t[k * nn..(k + 1) * nn]);
+                }
+            }
+            for i in 0..nn {
+                for j in 0..i {
+                    cmat[i * nn + j] = cmat[j * nn + i];
                 }
             }
         }
@@ -283,8 +332,6 @@ impl LayerMode {
         let k2_noise = CONSERVATIVE_K2.max(K2_NOISE_EPS * f64::EPSILON * k2max);
         self.conservative = m == 0 && (ssa_s >= 1.0 || k2min < k2_noise);
         let n2 = 2 * nn;
-        self.g.clear();
-        self.g.resize(n2 * nn, 0.0);
         // with `Uc[k][j] = u_j[k]`: `Y = L Uc` and `X = L⁻ᵀ Uc` row by row (axpy form, vectorisable)
         let uc = &mut self.w1;
         uc.clear();
@@ -331,27 +378,31 @@ impl LayerMode {
                 }
             }
         }
+        self.gt.resize(n2 * nn, 0.0);
         for i in 0..nn {
             let vi = 1.0 / geo.v[i];
             let (yi, xi) = (&ym[i * nn..(i + 1) * nn], &xm[i * nn..(i + 1) * nn]);
+            let (gu, gd) = self.gt.split_at_mut(nn * nn);
+            let (gu, gd) = (&mut gu[i * nn..(i + 1) * nn], &mut gd[i * nn..(i + 1) * nn]);
             for j in 0..nn {
                 let s = yi[j] * vi;
                 let d = -self.k[j] * xi[j] * vi;
-                self.g[j * n2 + i] = 0.5 * (s + d);
-                self.g[j * n2 + nn + i] = 0.5 * (s - d);
+                gu[j] = 0.5 * (s + d);
+                gd[j] = 0.5 * (s - d);
             }
         }
+
         if self.conservative {
             // put the conservative pair first
             if jmin != 0 {
                 self.k.swap(0, jmin);
                 for d in 0..n2 {
-                    self.g.swap(d, jmin * n2 + d);
+                    self.gt.swap(d * nn, d * nn + jmin);
                 }
             }
             self.k[0] = 0.0;
             for d in 0..n2 {
-                self.g[d] = 1.0;
+                self.gt[d * nn] = 1.0;
             }
             // h = (A⁻¹ r)_i / sqrt(c_i μ_i), r_i = sqrt(c_i μ_i)
             let y = &mut self.w2;
@@ -375,7 +426,38 @@ impl LayerMode {
     /// Solves for the beam particular solution `Z` with beam irradiance `fbeam` (normal to the beam),
     /// from the factors of the last [`homogeneous`](Self::homogeneous) call (see the module docs).
     pub fn particular(&mut self, geo: &ModeGeometry, fbeam: f64, umu0: f64) -> Result<(), RtError> {
-        let (nn, m, nh) = (geo.nn, geo.m, geo.nh);
+        self.particular_dispatch(geo, fbeam, umu0)
+    }
+
+    avx2_dispatch! {
+        fn particular_dispatch / particular_avx2 => particular_impl(
+            &mut self,
+            geo: &ModeGeometry,
+            fbeam: f64,
+            umu0: f64,
+        ) -> Result<(), RtError>
+    }
+
+    #[inline(always)]
+    fn particular_impl(
+        &mut self,
+        geo: &ModeGeometry,
+        fbeam: f64,
+        umu0: f64,
+    ) -> Result<(), RtError> {
+        with_streams!(geo.nn, |nd| self.particular_sized(geo, fbeam, umu0, nd))
+    }
+
+    #[inline(always)]
+    fn particular_sized<D: Dim>(
+        &mut self,
+        geo: &ModeGeometry,
+        fbeam: f64,
+        umu0: f64,
+        nd: D,
+    ) -> Result<(), RtError> {
+        let (nn, m, nh) = (nd.get(), geo.m, geo.nh);
+        debug_assert_eq!(nn, geo.nn);
         let [ne, no] = self.nterms;
         self.z.clear();
         self.z.resize(2 * nn, 0.0);
@@ -465,6 +547,8 @@ mod tests {
         }
         let mut lam0_par = vec![0.0; 2 * nh];
         split_parity(&lam0, m, nh, &mut lam0_par);
+        let mut lam_par_t = Vec::new();
+        transpose_parity(&lam_par, nn, nh, &mut lam_par_t);
         let s: Vec<f64> = (0..nn).map(|i| (c[i] / mu[i]).sqrt()).collect();
         let v: Vec<f64> = (0..nn).map(|i| (c[i] * mu[i]).sqrt()).collect();
         let geo = ModeGeometry {
@@ -480,6 +564,7 @@ mod tests {
             nh,
             lam_par: &lam_par,
             lam0_par: &lam0_par,
+            lam_par_t: &lam_par_t,
         };
         let mut lm = LayerMode::default();
         lm.homogeneous(&geo, ssa, chi, umu0).unwrap();

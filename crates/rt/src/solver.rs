@@ -3,8 +3,8 @@
 use crate::RtError;
 use crate::bvp::{BlockSweep, BoundarySystem};
 use crate::correction;
-use crate::dense::dot;
-use crate::homogeneous::{LayerMode, ModeGeometry, split_parity};
+use crate::dense::{Dim, dot, with_streams};
+use crate::homogeneous::{LayerMode, ModeGeometry, split_parity, transpose_parity};
 use crate::integrate::{LayerSource, Segment, segment_source};
 use crate::legendre::{AssocLegendreTable, LegendreTable};
 use crate::phase::ScaledLayer;
@@ -45,11 +45,15 @@ pub struct Solver {
     lam_par: Vec<f64>,
     lam0_par: Vec<f64>,
     lam_u_par: Vec<f64>,
+    lam_par_t: Vec<f64>,
     /// `(c_i / μ_i)^½` and `(c_i μ_i)^½`.
     qs: Vec<f64>,
     qv: Vec<f64>,
     amp: Vec<f64>,
-    quad_i: Vec<f64>,
+    /// Per layer: hemispheric moments of the solution columns ([`column_fluxes`](Self::column_fluxes)).
+    colflux: Vec<f64>,
+    /// `nn` ones (the exponentials at the near end of a segment).
+    ones: Vec<f64>,
     below: Vec<f64>,
     /// Per layer: source integral and transmission of the whole layer along the current direction.
     whole: Vec<(f64, f64)>,
@@ -193,6 +197,7 @@ impl Solver {
                     nh: self.nh,
                     lam_par: &self.lam_par,
                     lam0_par: &self.lam0_par,
+                    lam_par_t: &self.lam_par_t,
                 };
                 for lc in 0..nl {
                     let sl = &self.layers[lc];
@@ -210,13 +215,16 @@ impl Solver {
                     self.modes[lc].particular(&geo, p.fbeam, umu0e)?;
                 }
                 self.segment_exponentials(p, umu0e);
+                if m == 0 {
+                    self.column_fluxes(nl);
+                }
                 for (ia, (out, &albedo)) in outs.iter_mut().zip(albedos).enumerate() {
                     // the ground enters only mode 0: higher modes are solved once
                     if m == 0 || ia == 0 {
                         self.boundary_system(p, m, umu0e, albedo)?;
                     }
                     if m == 0 {
-                        self.fluxes(p, umu0e, out);
+                        self.fluxes(p, out);
                     }
                     if want_uu {
                         self.user_intensities(p, m, umu0e, albedo, out);
@@ -256,6 +264,7 @@ impl Solver {
             self.mu = mu;
             self.c = c;
             self.nn = nn;
+            self.ones = vec![1.0; nn];
         }
         let nl = p.layers.len();
         self.layers.resize_with(nl, ScaledLayer::default);
@@ -322,39 +331,46 @@ impl Solver {
                 );
             }
         }
+        transpose_parity(&self.lam_par, self.nn, nh, &mut self.lam_par_t);
     }
 
     /// Values of all `2nn` solution columns of layer `lc` in all `2nn` directions at the layer top
     /// (`at_top`) or bottom, into `out[d * 2nn + col]`, with the layer exponentials `e^{-k_j Δ}` of
     /// [`segment_exponentials`](Self::segment_exponentials).
     fn column_values(&self, lc: usize, at_top: bool, out: &mut [f64]) {
-        let nn = self.nn;
+        with_streams!(self.nn, |nd| self.column_values_sized(lc, at_top, out, nd))
+    }
+
+    #[inline(always)]
+    fn column_values_sized<D: Dim>(&self, lc: usize, at_top: bool, out: &mut [f64], nd: D) {
+        let nn = nd.get();
         let n2 = 2 * nn;
         let lm = &self.modes[lc];
-        let ta = if at_top { 0.0 } else { self.layers[lc].dtau_s };
         let e_dl = &self.seg_exp.lay_k[lc * nn..(lc + 1) * nn];
-        for j in 0..nn {
-            let g = &lm.g[j * n2..(j + 1) * n2];
-            if lm.conservative && j == 0 {
-                for i in 0..nn {
-                    out[i * n2] = 1.0;
-                    out[(nn + i) * n2] = 1.0;
-                    out[i * n2 + nn] = ta + lm.h[i];
-                    out[(nn + i) * n2 + nn] = ta - lm.h[i];
+        // row d: the +k columns `G⁺_j(d)`, then the -k columns, which have the hemispheres swapped
+        for d in 0..n2 {
+            let ds = if d < nn { d + nn } else { d - nn };
+            let (gd, gs) = (&lm.gt[d * nn..(d + 1) * nn], &lm.gt[ds * nn..(ds + 1) * nn]);
+            let (left, right) = out[d * n2..(d + 1) * n2].split_at_mut(nn);
+            if at_top {
+                left.copy_from_slice(gd);
+                for ((r, g), e) in right.iter_mut().zip(gs).zip(e_dl) {
+                    *r = g * e;
                 }
             } else {
-                let (et, eb) = if at_top {
-                    (1.0, e_dl[j])
-                } else {
-                    (e_dl[j], 1.0)
-                };
-                // the -k solution (column nn + j) has the hemispheres swapped
-                for i in 0..nn {
-                    out[i * n2 + j] = g[i] * et;
-                    out[(nn + i) * n2 + j] = g[nn + i] * et;
-                    out[i * n2 + nn + j] = g[nn + i] * eb;
-                    out[(nn + i) * n2 + nn + j] = g[i] * eb;
+                for ((l, g), e) in left.iter_mut().zip(gd).zip(e_dl) {
+                    *l = g * e;
                 }
+                right.copy_from_slice(gs);
+            }
+        }
+        if lm.conservative {
+            let ta = if at_top { 0.0 } else { self.layers[lc].dtau_s };
+            for i in 0..nn {
+                out[i * n2] = 1.0;
+                out[(nn + i) * n2] = 1.0;
+                out[i * n2 + nn] = ta + lm.h[i];
+                out[(nn + i) * n2 + nn] = ta - lm.h[i];
             }
         }
     }
@@ -391,14 +407,14 @@ impl Solver {
         let mut jump = std::mem::take(&mut self.jump);
         jump.clear();
         for lc in 0..nl.saturating_sub(1) {
-            let eb = (-self.taucp[lc + 1] / umu0).exp();
+            let eb = self.seg_exp.lay_b0[lc + 1];
             let (za, zb) = (&self.modes[lc].z, &self.modes[lc + 1].z);
             jump.extend((0..n2).map(|d| (zb[d] - za[d]) * eb));
         }
         // bottom: upward directions, Lambertian reflection of the diffuse and direct downward flux;
         // reflected part of each column: 2A Σ_l c_l μ_l I(-μ_l) (the same for every upward direction)
         let lc = nl - 1;
-        let eb = (-self.taucp[nl] / umu0).exp();
+        let eb = self.seg_exp.lay_b0[nl];
         let refl = if m0 { 2.0 * albedo } else { 0.0 };
         let mut rcol = std::mem::take(&mut self.rcol);
         rcol.clear();
@@ -454,63 +470,114 @@ impl Solver {
         })
     }
 
-    /// Discrete-ordinate intensities of the current mode at scaled depth `t` in layer `lc` into `quad_i`;
-    /// with `level = Some(lu)` the exponentials of output level `lu` (at depth `t`) are taken from
-    /// [`segment_exponentials`](Self::segment_exponentials).
-    fn quad_intensity(&mut self, lc: usize, t: f64, umu0: f64, level: Option<usize>) {
+    /// Hemispheric moments of every solution column of every layer in mode 0 (the fluxes are linear
+    /// in the column amplitudes): per layer, for each `+k_j` column `Σ c_i μ_i G⁺_j(μ_i)` (up),
+    /// `Σ c_i μ_i G⁺_j(-μ_i)` (down) and `Σ c_i (G⁺_j(μ_i) + G⁺_j(-μ_i))` (the `-k_j` column has the
+    /// hemispheres swapped), and the same three for the beam particular solution `Z`, at
+    /// `colflux[lc * (3nn + 3)..]`; the conservative pair is handled in [`level_fluxes`](Self::level_fluxes).
+    fn column_fluxes(&mut self, nl: usize) {
         let nn = self.nn;
-        let n2 = 2 * nn;
-        let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
-        let (ta, tb) = ((t - a).max(0.0), (b - t).max(0.0));
-        let lm = &self.modes[lc];
-        let sx = &self.seg_exp;
-        let eb = match level {
-            Some(lu) => sx.lev_bt[lu],
-            None => (-t / umu0).exp(),
-        };
-        let x = &self.x[n2 * lc..n2 * (lc + 1)];
-        let qi = &mut self.quad_i;
-        qi.clear();
-        qi.extend(lm.z.iter().map(|z| z * eb));
-        let (qu, qd) = qi.split_at_mut(nn);
-        for j in 0..nn {
-            let g = &lm.g[j * n2..(j + 1) * n2];
-            let (xt, xb) = (x[j], x[nn + j]);
-            if lm.conservative && j == 0 {
-                // columns 1 and (t - a) ± h
-                for i in 0..nn {
-                    qu[i] += xt + xb * (ta + lm.h[i]);
-                    qd[i] += xt + xb * (ta - lm.h[i]);
-                }
-                continue;
-            }
-            let (et, ebt) = match level {
-                Some(lu) => (sx.lev_ka[lu * nn + j], sx.lev_kb[lu * nn + j]),
-                None => ((-lm.k[j] * ta).exp(), (-lm.k[j] * tb).exp()),
-            };
-            let (ct, cb) = (xt * et, xb * ebt);
-            let (gu, gd) = g.split_at(nn);
-            // the -k solution has the hemispheres swapped
+        let stride = 3 * nn + 3;
+        self.colflux.clear();
+        self.colflux.resize(nl * stride, 0.0);
+        for lc in 0..nl {
+            let lm = &self.modes[lc];
+            let cf = &mut self.colflux[lc * stride..(lc + 1) * stride];
+            let (fu, rest) = cf.split_at_mut(nn);
+            let (fd, rest) = rest.split_at_mut(nn);
+            let (sum, fz) = rest.split_at_mut(nn);
             for i in 0..nn {
-                qu[i] += ct * gu[i] + cb * gd[i];
-                qd[i] += ct * gd[i] + cb * gu[i];
+                let (w, c) = (self.c[i] * self.mu[i], self.c[i]);
+                let (gu, gd) = (
+                    &lm.gt[i * nn..(i + 1) * nn],
+                    &lm.gt[(nn + i) * nn..(nn + i + 1) * nn],
+                );
+                let (zu, zd) = (lm.z[i], lm.z[nn + i]);
+                for j in 0..nn {
+                    fu[j] += w * gu[j];
+                    fd[j] += w * gd[j];
+                    sum[j] += c * (gu[j] + gd[j]);
+                }
+                fz[0] += w * zu;
+                fz[1] += w * zd;
+                fz[2] += c * (zu + zd);
             }
         }
     }
 
-    fn fluxes(&mut self, p: &Problem, umu0: f64, out: &mut Solution) {
+    /// Mode-0 upward and downward diffuse flux `Σ c_i μ_i I(±μ_i)` and `Σ c_i (I(μ_i) + I(-μ_i))` at
+    /// depth `t_from_top` below the top of layer `lc`, from [`column_fluxes`](Self::column_fluxes); `ea`,
+    /// `eb` are `e^{-k_j (t-a)}`, `e^{-k_j (b-t)}` and `ebeam` is `e^{-t/μ0}`.
+    fn level_fluxes(
+        &self,
+        lc: usize,
+        t_from_top: f64,
+        ea: &[f64],
+        eb: &[f64],
+        ebeam: f64,
+    ) -> (f64, f64, f64) {
+        with_streams!(self.nn, |nd| self
+            .level_fluxes_sized(lc, t_from_top, ea, eb, ebeam, nd))
+    }
+
+    #[inline(always)]
+    fn level_fluxes_sized<D: Dim>(
+        &self,
+        lc: usize,
+        t_from_top: f64,
+        ea: &[f64],
+        eb: &[f64],
+        ebeam: f64,
+        nd: D,
+    ) -> (f64, f64, f64) {
+        let nn = nd.get();
+        let n2 = 2 * nn;
+        let stride = 3 * nn + 3;
+        let lm = &self.modes[lc];
+        let cf = &self.colflux[lc * stride..(lc + 1) * stride];
+        let x = &self.x[n2 * lc..n2 * (lc + 1)];
+        let mut fup = ebeam * cf[3 * nn];
+        let mut fdn = ebeam * cf[3 * nn + 1];
+        let mut sum = ebeam * cf[3 * nn + 2];
+        let j0 = if lm.conservative {
+            // columns 1 and (t - a) ± h
+            let (mut w, mut wh, mut c2) = (0.0, 0.0, 0.0);
+            for i in 0..nn {
+                let wi = self.c[i] * self.mu[i];
+                w += wi;
+                wh += wi * lm.h[i];
+                c2 += 2.0 * self.c[i];
+            }
+            let (xt, xb) = (x[0], x[nn]);
+            fup += xt * w + xb * (t_from_top * w + wh);
+            fdn += xt * w + xb * (t_from_top * w - wh);
+            sum += (xt + xb * t_from_top) * c2;
+            1
+        } else {
+            0
+        };
+        for j in j0..nn {
+            let (ct, cb) = (x[j] * ea[j], x[nn + j] * eb[j]);
+            fup += ct * cf[j] + cb * cf[nn + j];
+            fdn += ct * cf[nn + j] + cb * cf[j];
+            sum += (ct + cb) * cf[n2 + j];
+        }
+        (fup, fdn, sum)
+    }
+
+    fn fluxes(&mut self, p: &Problem, out: &mut Solution) {
         let nn = self.nn;
         for lu in 0..p.utau.len() {
             let (lc, t) = (self.lev_layer[lu], self.lev_taup[lu]);
-            self.quad_intensity(lc, t, umu0, Some(lu));
-            let (mut fup, mut fdn, mut sum) = (0.0, 0.0, 0.0);
-            for i in 0..nn {
-                let w = self.c[i] * self.mu[i];
-                fup += w * self.quad_i[i];
-                fdn += w * self.quad_i[nn + i];
-                sum += self.c[i] * (self.quad_i[i] + self.quad_i[nn + i]);
-            }
-            let dir_s = p.fbeam * (-t / umu0).exp();
+            let sx = &self.seg_exp;
+            let (fup, fdn, sum) = self.level_fluxes(
+                lc,
+                (t - self.taucp[lc]).max(0.0),
+                &sx.lev_ka[lu * nn..(lu + 1) * nn],
+                &sx.lev_kb[lu * nn..(lu + 1) * nn],
+                sx.lev_bt[lu],
+            );
+            let dir_s = p.fbeam * self.seg_exp.lev_bt[lu];
             let rfldir = p.umu0 * p.fbeam * (-p.utau[lu] / p.umu0).exp();
             out.rfldir[lu] = rfldir;
             out.flup[lu] = 2.0 * PI * fup;
@@ -528,7 +595,21 @@ impl Solver {
         albedo: f64,
         out: &mut Solution,
     ) {
-        let (nn, nstr) = (self.nn, p.nstr);
+        with_streams!(self.nn, |nd| self
+            .user_intensities_sized(p, m, umu0, albedo, out, nd))
+    }
+
+    #[inline(always)]
+    fn user_intensities_sized<D: Dim>(
+        &mut self,
+        p: &Problem,
+        m: usize,
+        umu0: f64,
+        albedo: f64,
+        out: &mut Solution,
+        nd: D,
+    ) {
+        let (nn, nstr) = (nd.get(), p.nstr);
         let n2 = 2 * nn;
         let nl = p.layers.len();
         let m0 = m == 0;
@@ -537,12 +618,17 @@ impl Solver {
         // Ground-leaving and sky radiance of the mode (isotropic, so only m = 0).
         let mut ibot = 0.0;
         if m0 && albedo > 0.0 {
-            self.quad_intensity(nl - 1, self.taucp[nl], umu0, None);
-            let mut f = 0.0;
-            for i in 0..nn {
-                f += self.c[i] * self.mu[i] * self.quad_i[nn + i];
-            }
-            ibot = albedo * (2.0 * f + umu0 * p.fbeam / PI * (-self.taucp[nl] / umu0).exp());
+            let lb = nl - 1;
+            let sx = &self.seg_exp;
+            let ones = &self.ones[..nn];
+            let (_, f, _) = self.level_fluxes(
+                lb,
+                self.taucp[nl] - self.taucp[lb],
+                &sx.lay_k[lb * nn..(lb + 1) * nn],
+                ones,
+                sx.lay_b0[nl],
+            );
+            ibot = albedo * (2.0 * f + umu0 * p.fbeam / PI * self.seg_exp.lay_b0[nl]);
         }
         let itop = if m0 { p.fisot } else { 0.0 };
         let fac = p.fbeam / (4.0 * PI) * if m0 { 1.0 } else { 2.0 };
@@ -587,15 +673,21 @@ impl Solver {
                     0.0
                 };
                 let (yp, ym) = y.split_at(nn);
-                for j in 0..nn {
-                    let (gu, gd) = lm.g[j * n2..(j + 1) * n2].split_at(nn);
-                    let (mut at, mut abt) = (0.0, 0.0);
+                {
+                    let (at, rest) = self.amp[ab..ab + n2].split_at_mut(nn);
+                    let abt = &mut rest[..nn];
+                    at.fill(0.0);
+                    abt.fill(0.0);
                     for i in 0..nn {
-                        at += gu[i] * yp[i] + gd[i] * ym[i];
-                        abt += gu[i] * ym[i] + gd[i] * yp[i];
+                        let (gu, gd) = (
+                            &lm.gt[i * nn..(i + 1) * nn],
+                            &lm.gt[(nn + i) * nn..(nn + i + 1) * nn],
+                        );
+                        for j in 0..nn {
+                            at[j] += gu[j] * yp[i] + gd[j] * ym[i];
+                            abt[j] += gu[j] * ym[i] + gd[j] * yp[i];
+                        }
                     }
-                    self.amp[ab + j] = at;
-                    self.amp[ab + nn + j] = abt;
                 }
                 let (zu, zd) = lm.z.split_at(nn);
                 let sz: f64 = (0..nn).map(|i| zu[i] * yp[i] + zd[i] * ym[i]).sum();
@@ -713,6 +805,8 @@ impl Solver {
     }
 
     /// Exponentials of the integration segments of the current mode, shared by every user direction.
+    /// A level at a layer boundary (the usual case) takes them from the whole-layer values — the same
+    /// arguments, so the same numbers — instead of calling `exp` again.
     fn segment_exponentials(&mut self, p: &Problem, umu0: f64) {
         let nn = self.nn;
         let nl = p.layers.len();
@@ -727,6 +821,8 @@ impl Solver {
             sx.lay_b0.push((-a / umu0).exp());
             sx.lay_bd.push((-(b - a) / umu0).exp());
         }
+        // the beam at the ground
+        sx.lay_b0.push((-self.taucp[nl] / umu0).exp());
         sx.lev_ka.clear();
         sx.lev_kb.clear();
         sx.lev_bt.clear();
@@ -735,12 +831,27 @@ impl Solver {
         for lu in 0..p.utau.len() {
             let (lc, t) = (self.lev_layer[lu], self.lev_taup[lu]);
             let (a, b) = (self.taucp[lc], self.taucp[lc + 1]);
-            let k = &self.modes[lc].k[..nn];
-            sx.lev_ka.extend(k.iter().map(|k| (-k * (t - a)).exp()));
-            sx.lev_kb.extend(k.iter().map(|k| (-k * (b - t)).exp()));
-            sx.lev_bt.push((-t / umu0).exp());
-            sx.lev_bu.push((-(b - t) / umu0).exp());
-            sx.lev_bd.push((-(t - a) / umu0).exp());
+            let lay = lc * nn..(lc + 1) * nn;
+            if t == a {
+                sx.lev_ka.extend(std::iter::repeat_n(1.0, nn));
+                sx.lev_kb.extend_from_slice(&sx.lay_k[lay]);
+                sx.lev_bt.push(sx.lay_b0[lc]);
+                sx.lev_bu.push(sx.lay_bd[lc]);
+                sx.lev_bd.push(1.0);
+            } else if t == b {
+                sx.lev_ka.extend_from_slice(&sx.lay_k[lay]);
+                sx.lev_kb.extend(std::iter::repeat_n(1.0, nn));
+                sx.lev_bt.push(sx.lay_b0[lc + 1]);
+                sx.lev_bu.push(1.0);
+                sx.lev_bd.push(sx.lay_bd[lc]);
+            } else {
+                let k = &self.modes[lc].k[..nn];
+                sx.lev_ka.extend(k.iter().map(|k| (-k * (t - a)).exp()));
+                sx.lev_kb.extend(k.iter().map(|k| (-k * (b - t)).exp()));
+                sx.lev_bt.push((-t / umu0).exp());
+                sx.lev_bu.push((-(b - t) / umu0).exp());
+                sx.lev_bd.push((-(t - a) / umu0).exp());
+            }
         }
     }
 
