@@ -203,6 +203,21 @@ mod tests {
     use crate::mesh::HeightField;
     use rand::{RngExt, SeedableRng};
 
+    /// A ray from a random point above the rolling terrain's box in a random direction.
+    fn random_ray(rng: &mut rand_xoshiro::Xoshiro256PlusPlus) -> (DVec3, DVec3) {
+        let o = DVec3::new(
+            rng.random_range(-22.0..22.0),
+            rng.random_range(-22.0..22.0),
+            rng.random_range(0.0..12.0),
+        );
+        let d = DVec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        (o, d.normalize())
+    }
+
     /// A 40 × 40 m rolling terrain, 1-m samples, 1.5–8.5 m high.
     fn rolling_terrain() -> Accel {
         let n = 40;
@@ -229,17 +244,7 @@ mod tests {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
         let (mut hits, mut blocked) = (0, 0);
         for _ in 0..4000 {
-            let o = DVec3::new(
-                rng.random_range(-22.0..22.0),
-                rng.random_range(-22.0..22.0),
-                rng.random_range(0.0..12.0),
-            );
-            let d = DVec3::new(
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            )
-            .normalize();
+            let (o, d) = random_ray(&mut rng);
             let ray = Accel::ray(o, d, f64::INFINITY);
             let tris = &accel.tris;
             let mut want = RayHit::none();
@@ -386,21 +391,7 @@ mod tests {
                 );
             }
         }
-        let random: Vec<(DVec3, DVec3)> = (0..2000)
-            .map(|_| {
-                let o = DVec3::new(
-                    rng.random_range(-22.0..22.0),
-                    rng.random_range(-22.0..22.0),
-                    rng.random_range(0.0..12.0),
-                );
-                let d = DVec3::new(
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                );
-                (o, d.normalize())
-            })
-            .collect();
+        let random: Vec<(DVec3, DVec3)> = (0..2000).map(|_| random_ray(&mut rng)).collect();
         let (hits, _, blocked) = check(&random);
         assert!(
             hits > 500 && blocked > 500,
