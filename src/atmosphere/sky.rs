@@ -85,10 +85,16 @@ impl AtmosphereModel {
         }
         check_grid(cfg, zenith_deg, azimuth_deg)?;
         let state = super::model::State::new(self, cfg)?;
-        let nodes =
-            self.dome_nodes(&state, cfg, zenith_deg, azimuth_deg, DomeLevel::Ground, 0.0)?;
+        let [black] = self.dome_nodes(
+            &state,
+            cfg,
+            zenith_deg,
+            azimuth_deg,
+            DomeLevel::Ground,
+            [0.0],
+        )?;
         let tg = self.bins.transmittance(&state.diffuse_gas_path());
-        self.assemble_dome(&state, cfg, &nodes, &tg, zenith_deg, azimuth_deg)
+        self.assemble_dome(&state, cfg, &black, &tg, zenith_deg, azimuth_deg)
     }
 
     /// Downwelling sky radiance at the sensor level, black ground and its white-ground increment
@@ -106,10 +112,14 @@ impl AtmosphereModel {
         }
         check_grid(cfg, zenith_deg, azimuth_deg)?;
         let state = super::model::State::new(self, cfg)?;
-        let black =
-            self.dome_nodes(&state, cfg, zenith_deg, azimuth_deg, DomeLevel::Sensor, 0.0)?;
-        let white =
-            self.dome_nodes(&state, cfg, zenith_deg, azimuth_deg, DomeLevel::Sensor, 1.0)?;
+        let [black, white] = self.dome_nodes(
+            &state,
+            cfg,
+            zenith_deg,
+            azimuth_deg,
+            DomeLevel::Sensor,
+            [0.0, 1.0],
+        )?;
         let increment: DomeNodes = black
             .iter()
             .zip(&white)
@@ -153,17 +163,18 @@ impl AtmosphereModel {
         })
     }
 
-    /// The discrete-ordinate dome (all Fourier modes) at each coarse scattering node, at `level`, over a
-    /// Lambertian ground of `albedo`.
-    fn dome_nodes(
+    /// The discrete-ordinate dome (all Fourier modes) at each coarse scattering node, at `level`, over
+    /// Lambertian grounds of the given albedos — one solve per node for all of them
+    /// ([`Solver::solve_albedos`]: only the mode-0 boundary solve depends on the ground).
+    fn dome_nodes<const N: usize>(
         &self,
         state: &super::model::State<'_>,
         cfg: &AtmosphereConfig,
         zenith_deg: &[f64],
         azimuth_deg: &[f64],
         level: DomeLevel,
-        albedo: f64,
-    ) -> Result<DomeNodes> {
+        albedos: [f64; N],
+    ) -> Result<[DomeNodes; N]> {
         let nodes = state.coarse_nodes(cfg);
         let nl = state.levels.n_layers();
         let top_of_level = match level {
@@ -176,47 +187,56 @@ impl AtmosphereModel {
             .collect();
         let phi: Vec<f64> = azimuth_deg.iter().map(|a| a + 180.0).collect();
         let (nz, na) = (zenith_deg.len(), azimuth_deg.len());
-        nodes
+        let per_node = nodes
             .par_iter()
-            .map_init(Solver::new, |solver, &l| -> Result<(f64, Vec<f64>, f64)> {
-                let opt = state.optics(l, state.nmom);
-                let tau = opt.tau_between(0, nl);
-                let p = Problem {
-                    layers: opt.solver_layers(state.nmom),
-                    nstr: cfg.solver.streams.max(16),
-                    nmom: None,
-                    umu0: state.mu_s,
-                    phi0_deg: state.phi0_deg,
-                    fbeam: 1.0,
-                    fisot: 0.0,
-                    albedo,
-                    utau: vec![opt.tau_between(top_of_level, nl)],
-                    umu: umu.clone(),
-                    phi_deg: phi.clone(),
-                    mode: OutputMode::Full,
-                };
-                let sol = solver.solve(&p)?;
-                let ext = (1.0 - (-tau / state.mu_s).exp()).max(1e-12);
-                let mut v = Vec::with_capacity(nz * na);
-                for iz in 0..nz {
-                    for ia in 0..na {
-                        v.push(sol.uu[iz][0][ia] / ext);
-                    }
-                }
-                let r: f64 = opt.tau_rayleigh.iter().sum();
-                let a: f64 = opt.tau_aerosol.iter().sum::<f64>() * opt.aerosol.ssa;
-                let c: f64 = opt.tau_cloud.iter().sum::<f64>() * opt.cloud.ssa;
-                Ok((
-                    l,
-                    v,
-                    if r + a + c > 0.0 {
+            .map_init(
+                Solver::new,
+                |solver, &l| -> Result<(f64, Vec<Vec<f64>>, f64)> {
+                    let opt = state.optics(l, state.nmom);
+                    let tau = opt.tau_between(0, nl);
+                    let p = Problem {
+                        layers: opt.solver_layers(state.nmom),
+                        nstr: cfg.solver.streams.max(16),
+                        nmom: None,
+                        umu0: state.mu_s,
+                        phi0_deg: state.phi0_deg,
+                        fbeam: 1.0,
+                        fisot: 0.0,
+                        albedo: albedos[0],
+                        utau: vec![opt.tau_between(top_of_level, nl)],
+                        umu: umu.clone(),
+                        phi_deg: phi.clone(),
+                        mode: OutputMode::Full,
+                    };
+                    let ext = (1.0 - (-tau / state.mu_s).exp()).max(1e-12);
+                    let domes = solver
+                        .solve_albedos(&p, &albedos)?
+                        .iter()
+                        .map(|sol| {
+                            (0..nz)
+                                .flat_map(|iz| (0..na).map(move |ia| sol.uu[iz][0][ia] / ext))
+                                .collect()
+                        })
+                        .collect();
+                    let r: f64 = opt.tau_rayleigh.iter().sum();
+                    let a: f64 = opt.tau_aerosol.iter().sum::<f64>() * opt.aerosol.ssa;
+                    let c: f64 = opt.tau_cloud.iter().sum::<f64>() * opt.cloud.ssa;
+                    let rayleigh_share = if r + a + c > 0.0 {
                         r / (r + a + c)
                     } else {
                         0.0
-                    },
-                ))
-            })
-            .collect::<Result<Vec<_>>>()
+                    };
+                    Ok((l, domes, rayleigh_share))
+                },
+            )
+            .collect::<Result<Vec<_>>>()?;
+        let mut out: [DomeNodes; N] = std::array::from_fn(|_| Vec::with_capacity(per_node.len()));
+        for (l, domes, f) in per_node {
+            for (o, d) in out.iter_mut().zip(domes) {
+                o.push((l, d, f));
+            }
+        }
+        Ok(out)
     }
 
     /// Interpolate the node domes to the output grid, scaled by E0, the extinguished beam and the gas

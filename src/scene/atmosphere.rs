@@ -96,7 +96,7 @@ impl ColumnCloud {
 /// column (from the gas-free direct transmittance) holds the part of the cloud below the sensor (Mie ω, g of
 /// its droplets, eq. 25) and the rest is split between Rayleigh (g = 0, ω = 1) and aerosol (`aerosol_ssa`,
 /// `aerosol_g`) in the ratio of their column optical depths; the solar beam at the slab top = beam at the
-/// ground / e^{−τ/μs}; `sky_top`, the sky at the sensor level ([`super::sky::band_sensor_level_sky`]),
+/// ground / e^{−τ/μs}; `sky_top`, the sky at the sensor level ([`super::sky::band_slab_sky`]),
 /// lights its top (without it the renderer uses the ground-level sky).
 pub fn slab(
     atm: &AtmosphereSpectrum,

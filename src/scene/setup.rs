@@ -4,7 +4,7 @@ use super::config::SceneConfig;
 use super::grid::read_grid;
 use super::materials::{library_materials, reflectance_cube_texture};
 use super::meshes::read_mesh;
-use crate::atmosphere::{AtmosphereModel, AtmosphereSpectrum};
+use crate::atmosphere::AtmosphereSpectrum;
 use crate::bands::BandSet;
 use crate::error::{ChimesError, Result};
 use chimes_renderer::{
@@ -247,24 +247,27 @@ pub fn prepare_config(config: SceneConfig, base: &Path) -> Result<PreparedScene>
     settings.aux = config.output.aux;
     let mean_h = dem.heights_m.iter().sum::<f64>() / dem.heights_m.len() as f64;
     let slab_input = match settings.adjacency {
-        Adjacency::Volumetric(_) => Some(slab(
-            &atm,
-            &bands,
-            &ratm,
-            t.sensor_altitude_m - mean_h,
-            a.aerosol_ssa,
-            a.aerosol_g,
-            column_cloud.as_ref(),
-            match &resolved.embedded_config {
-                Some(cfg) => Some(super::sky::band_sensor_level_sky(
-                    &AtmosphereModel::new(cfg)?,
-                    cfg,
-                    &bands,
-                    &config.sky,
-                )?),
-                None => None,
-            },
-        )?),
+        Adjacency::Volumetric(_) => {
+            let (zen, az) = super::sky::sky_grid(&config.sky)?;
+            let sky_top =
+                match resolved
+                    .source
+                    .sensor_level_sky_on_grid(&resolved.parameters, &zen, &az)
+                {
+                    Some(sky) => Some(super::sky::band_slab_sky(sky?, &bands)?),
+                    None => None,
+                };
+            Some(slab(
+                &atm,
+                &bands,
+                &ratm,
+                t.sensor_altitude_m - mean_h,
+                a.aerosol_ssa,
+                a.aerosol_g,
+                column_cloud.as_ref(),
+                sky_top,
+            )?)
+        }
         _ => None,
     };
     let input = SceneInput {

@@ -103,18 +103,14 @@ pub fn band_sky_dome(
     band_dome(&model.sky_dome(cfg, &zen, &az)?.into(), bands)
 }
 
-/// The model's sky at the sensor level on the `[sky]` grid convolved to `bands`, for the top of the
-/// `volumetric` mode's air column ([`AtmosphereModel::sky_dome_at_sensor`]).
-pub fn band_sensor_level_sky(
-    model: &AtmosphereModel,
-    cfg: &AtmosphereConfig,
+/// The sky at the sensor level convolved to `bands` (eq. 26), for the top of the `volumetric` mode's air
+/// column ([`AtmosphereModel::sky_dome_at_sensor`]).
+pub fn band_slab_sky(
+    sky: crate::atmosphere::sky::SensorLevelSky,
     bands: &BandSet,
-    sky: &SkyConfig,
 ) -> Result<chimes_renderer::volume::SlabSky> {
-    let (zen, az) = sky_grid(sky)?;
-    let s = model.sky_dome_at_sensor(cfg, &zen, &az)?;
     Ok(chimes_renderer::volume::SlabSky {
-        black: band_dome(&s.black.into(), bands)?,
-        white_minus_black: band_dome(&s.white_minus_black.into(), bands)?,
+        black: band_dome(&sky.black.into(), bands)?,
+        white_minus_black: band_dome(&sky.white_minus_black.into(), bands)?,
     })
 }

@@ -26,9 +26,8 @@ pub struct SceneAtmosphere {
     pub sky: Option<SkyRadiance>,
     /// The embedded model's cloud, for the volumetric mode.
     pub column_cloud: Option<ColumnCloud>,
-    /// The embedded model's configuration at the parameters used (a `config` source only), for the
-    /// volumetric mode's sky at the sensor level.
-    pub embedded_config: Option<AtmosphereConfig>,
+    /// The source itself, for what only some renders need (the volumetric mode's sky at the sensor level).
+    pub source: Box<dyn AtmosphereSource>,
     /// `source.describe()` and the parameter values used.
     pub description: String,
     pub parameters: Vec<(String, f64)>,
@@ -79,7 +78,6 @@ pub fn scene_atmosphere(
     };
     params = parameters::merged(params, &a.at);
     let mut column_cloud = None;
-    let mut embedded_config = None;
     // The source, and the sun it states (zenith, azimuth) where it states one.
     let (source, own_sun): (Box<dyn AtmosphereSource>, (Option<f64>, Option<f64>)) =
         if let Some(c) = &a.config {
@@ -88,7 +86,7 @@ pub fn scene_atmosphere(
             let cfg = src.config_with(&params)?;
             column_cloud = ColumnCloud::from_config(&cfg);
             let (z, az) = cfg.solar_angles_deg()?;
-            embedded_config = Some(cfg);
+
             (Box::new(src), (Some(z), Some(az)))
         } else if let Some(l) = &a.lut {
             let src = LutSource::open(&resolve(base, l))?;
@@ -254,12 +252,12 @@ pub fn scene_atmosphere(
     };
     Ok(SceneAtmosphere {
         description: source.describe(),
+        source,
         spectrum,
         sun_zenith_deg: a.sun_zenith_deg.unwrap_or(z_source),
         sun_azimuth_deg,
         sky: sky_dome,
         column_cloud,
-        embedded_config,
         parameters: params,
         notes,
     })

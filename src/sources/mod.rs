@@ -21,6 +21,7 @@ pub mod text;
 use crate::atmosphere::AtmosphereSpectrum;
 use crate::atmosphere::config::AtmosphereConfig;
 use crate::atmosphere::model::AtmosphereModel;
+use crate::atmosphere::sky::SensorLevelSky;
 use crate::error::{ChimesError, Result};
 use serde::{Deserialize, Serialize};
 
@@ -68,6 +69,16 @@ pub trait AtmosphereSource: Send + Sync {
     ) -> Option<Result<SkyRadiance>> {
         self.sky_radiance(params)
             .map(|s| s.and_then(|s| s.resample(zenith_deg, azimuth_deg)))
+    }
+    /// The downwelling sky at the sensor level (black ground and white-ground increment, for the top of
+    /// the `volumetric` render mode's air column), where the source can compute it: only the embedded model.
+    fn sensor_level_sky_on_grid(
+        &self,
+        _params: &[(String, f64)],
+        _zenith_deg: &[f64],
+        _azimuth_deg: &[f64],
+    ) -> Option<Result<SensorLevelSky>> {
+        None
     }
     /// The configured (fixed) value of a dotted parameter; an error names parameters the source lacks.
     fn get_param(&self, name: &str) -> Result<f64> {
@@ -211,6 +222,17 @@ impl AtmosphereSource for EmbeddedSource {
                 .sky_dome(&cfg, zenith_deg, azimuth_deg)
                 .map(SkyRadiance::from)
         }))
+    }
+    fn sensor_level_sky_on_grid(
+        &self,
+        params: &[(String, f64)],
+        zenith_deg: &[f64],
+        azimuth_deg: &[f64],
+    ) -> Option<Result<SensorLevelSky>> {
+        Some(
+            self.config_with(params)
+                .and_then(|cfg| self.model.sky_dome_at_sensor(&cfg, zenith_deg, azimuth_deg)),
+        )
     }
     fn wavelength_nm(&self) -> Result<Vec<f64>> {
         Ok(self.grid_nm.clone())
