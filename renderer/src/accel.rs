@@ -218,6 +218,17 @@ mod tests {
         (o, d.normalize())
     }
 
+    /// obvhs's own one-ray traversal of (o, d): the ray, whether it hits, and the closest hit.
+    fn reference_hit(accel: &Accel, o: DVec3, d: DVec3) -> (Ray, bool, RayHit) {
+        let ray = Accel::ray(o, d, f64::INFINITY);
+        let tris = &accel.tris;
+        let mut want = RayHit::none();
+        let hit = accel
+            .bvh
+            .ray_traverse(ray, &mut want, |r, id| tris[id].intersect(r));
+        (ray, hit, want)
+    }
+
     /// A 40 × 40 m rolling terrain, 1-m samples, 1.5–8.5 m high.
     fn rolling_terrain() -> Accel {
         let n = 40;
@@ -245,12 +256,8 @@ mod tests {
         let (mut hits, mut blocked) = (0, 0);
         for _ in 0..4000 {
             let (o, d) = random_ray(&mut rng);
-            let ray = Accel::ray(o, d, f64::INFINITY);
+            let (ray, want_hit, want) = reference_hit(&accel, o, d);
             let tris = &accel.tris;
-            let mut want = RayHit::none();
-            let want_hit = accel
-                .bvh
-                .ray_traverse(ray, &mut want, |r, id| tris[id].intersect(r));
             let got = closest_hit(&accel.bvh, tris, &ray);
             assert_eq!(got.t < ray.tmax, want_hit);
             if want_hit {
@@ -285,12 +292,8 @@ mod tests {
             accel.unoccluded_many(rays, &mut free);
             let (mut hits, mut same_id, mut blocked) = (0, 0, 0);
             for (k, &(o, d)) in rays.iter().enumerate() {
-                let ray = Accel::ray(o, d, f64::INFINITY);
+                let (ray, want_hit, want) = reference_hit(&accel, o, d);
                 let tris = &accel.tris;
-                let mut want = RayHit::none();
-                let want_hit = accel
-                    .bvh
-                    .ray_traverse(ray, &mut want, |r, id| tris[id].intersect(r));
                 assert_eq!(got[k].is_some(), want_hit, "ray {k}");
                 let one = closest_hit(&accel.bvh, tris, &ray);
                 assert_eq!(one.t.to_bits(), want.t.to_bits(), "one ray {k}: {o} {d}");
