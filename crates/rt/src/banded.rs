@@ -50,8 +50,14 @@ impl BandMatrix {
         self.mu = n.saturating_sub(1);
         self.lda = 2 * self.ml + self.mu + 1;
         self.dense = true;
-        self.abd.resize(n * n, 0.0);
-        self.ipvt.resize(n, 0);
+        // never shrink: alternating sizes (the `nn` and `2nn` blocks of the sweep) would otherwise
+        // zero the difference on every growth
+        if self.abd.len() < n * n {
+            self.abd.resize(n * n, 0.0);
+        }
+        if self.ipvt.len() < n {
+            self.ipvt.resize(n, 0);
+        }
         &mut self.abd[..n * n]
     }
 
@@ -202,9 +208,8 @@ impl BandMatrix {
                 continue;
             }
             if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
-                }
+                let (lo, hi) = a.split_at_mut(p * n);
+                lo[k * n..(k + 1) * n].swap_with_slice(&mut hi[..n]);
             }
             let inv = 1.0 / a[k * n + k];
             let (top, bottom) = a.split_at_mut((k + 1) * n);

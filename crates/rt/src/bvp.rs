@@ -70,9 +70,10 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Systems with at most this many unknowns are solved as one dense LU (`(2nn L)³/3` operations, less
-/// than the bookkeeping of the sweep for a few streams).
-const DENSE_MAX: usize = 16;
+/// Systems with at most this many unknowns (two streams) are solved as one dense LU; from four
+/// streams on the sweep is cheaper even for two layers (callgrind, 8 streams: 14.4k → 6.5k
+/// instructions per solve; the dense LU does not skip the zero blocks of the top and ground rows).
+const DENSE_MAX: usize = 4;
 
 impl BlockSweep {
     /// The whole system as one dense matrix (rows: top, interfaces, ground; unknowns `x[2nn·l + col]`).

@@ -29,7 +29,7 @@
 //!    layer by layer (`2nn × 2nn` blocks with partial pivoting, [`bvp`]): `≈ 15 nn³` per interface
 //!    instead of `≈ 36 nn³` per layer for DISORT's band LU (kept in [`banded`] for its dense kernels);
 //!    the ground rows are solved for the bottom layer first, so the last interface is one `2nn`
-//!    system with a single right-hand side; systems of at most 16 unknowns (few streams) as one
+//!    system with a single right-hand side; systems of at most 4 unknowns (two streams) as one
 //!    dense LU.
 //! 5. **Radiances at user angles and levels** by integrating the source function analytically
 //!    (closed forms in [`integrate`]); the levels may lie inside layers. The exponentials of every

@@ -893,6 +893,10 @@ impl Solver {
         // azimuthal averages off the nadir/zenith and the IMS sum every moment
         let averaged = !full && p.umu.iter().any(|u| u.abs() != 1.0);
         let any_aureole = p.umu.iter().any(|&u| aureole_at(u));
+        if folded && !weights_only && !any_aureole {
+            // the TMS is in the mode-0 beam source already and no IMS is due
+            return;
+        }
         for sl in self.layers.iter_mut() {
             if averaged || any_aureole || !sl.has_closed_form() {
                 sl.ensure_moments();
