@@ -77,6 +77,11 @@ pub struct Solver {
     tms_w: Vec<f64>,
     /// Per user angle: `Σ_l w_l Λ_l(μ_u) Λ_l(μ_i)` split by parity (source-function projections).
     yproj: Vec<f64>,
+    /// The mode `m`, `nstr`, `μ0` and user angles the Legendre tables of
+    /// [`mode_geometry`](Self::mode_geometry) hold (repeated solves of the same geometry, e.g. one
+    /// per wavelength, reuse them).
+    geo_key: Option<(usize, usize, u64)>,
+    geo_umu: Vec<f64>,
 }
 
 impl Solver {
@@ -301,6 +306,13 @@ impl Solver {
     /// Legendre functions of mode `m` at the quadrature nodes, at `-μ0` and at the user angles.
     fn mode_geometry(&mut self, p: &Problem, m: usize, umu0: f64) {
         let nstr = p.nstr;
+        let key = Some((m, nstr, umu0.to_bits()));
+        if self.geo_key == key && self.geo_umu == p.umu {
+            return;
+        }
+        self.geo_key = key;
+        self.geo_umu.clear();
+        self.geo_umu.extend_from_slice(&p.umu);
         self.assoc.set(m, nstr - 1);
         self.lam.resize(self.nn * nstr, 0.0);
         for i in 0..self.nn {
