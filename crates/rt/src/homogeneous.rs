@@ -187,14 +187,25 @@ impl LayerMode {
         };
         self.nterms = [nt(0), nt(1)];
         let [ne, no] = self.nterms;
-        self.ya.clear();
+        // gl split by parity like the Legendre rows, so that each row of `ya` is one contiguous product
+        let glp = &mut self.w2;
+        glp.clear();
+        glp.resize(2 * nh, 0.0);
+        for (p, cnt) in [(0, ne), (1, no)] {
+            for (r, g) in glp[p * nh..p * nh + cnt].iter_mut().enumerate() {
+                *g = self.gl[m + 2 * r + p];
+            }
+        }
         self.ya.resize(2 * nn * nh, 0.0);
         for i in 0..nn {
             for (p, cnt) in [(0, ne), (1, no)] {
-                let row = &mut self.ya[(2 * i + p) * nh..(2 * i + p) * nh + cnt];
-                let lam = &geo.lam_par[(2 * i + p) * nh..];
-                for (r, y) in row.iter_mut().enumerate() {
-                    *y = self.gl[m + 2 * r + p] * lam[r];
+                let o = (2 * i + p) * nh;
+                for ((y, g), l) in self.ya[o..o + cnt]
+                    .iter_mut()
+                    .zip(&glp[p * nh..p * nh + cnt])
+                    .zip(&geo.lam_par[o..o + cnt])
+                {
+                    *y = g * l;
                 }
             }
         }
@@ -277,9 +288,17 @@ impl LayerMode {
         cmat.clear();
         cmat.resize(nn * nn, 0.0);
         if diag_a {
+            let dg = &mut self.w1;
+            dg.clear();
+            dg.extend((0..nn).map(|i| la[i * nn + i]));
             for i in 0..nn {
-                for j in 0..nn {
-                    cmat[i * nn + j] = la[i * nn + i] * bm[i * nn + j] * la[j * nn + j];
+                let di = dg[i];
+                for ((c, b), dj) in cmat[i * nn..(i + 1) * nn]
+                    .iter_mut()
+                    .zip(&bm[i * nn..(i + 1) * nn])
+                    .zip(&dg[..nn])
+                {
+                    *c = di * b * dj;
                 }
             }
         } else {
