@@ -75,8 +75,10 @@ pub struct Solver {
     no_intensity_correction: bool,
     /// Per user angle and layer: TMS weight folded into the mode-0 beam source (not [`OutputMode::Full`]).
     tms_w: Vec<f64>,
-    /// Per user angle: `Σ_l w_l Λ_l(μ_u) Λ_l(μ_i)` split by parity (source-function projections).
-    yproj: Vec<f64>,
+    /// Per user angle and layer: the raw source amplitudes of
+    /// [`user_intensities`](Self::user_intensities), with the projections
+    /// `Σ_l w_l Λ_l(μ_u) Λ_l(±μ_i)` they are made of.
+    amp_raw: Vec<f64>,
     /// The mode `m`, `nstr`, `μ0` and user angles the Legendre tables of
     /// [`mode_geometry`](Self::mode_geometry) hold (repeated solves of the same geometry, e.g. one
     /// per wavelength, reuse them).
@@ -232,7 +234,7 @@ impl Solver {
                         self.fluxes(p, out);
                     }
                     if want_uu {
-                        self.user_intensities(p, m, umu0e, albedo, out);
+                        self.user_intensities(p, m, umu0e, albedo, out, ia > 0);
                     }
                 }
             }
@@ -599,6 +601,9 @@ impl Solver {
     }
 
     /// Mode-`m` radiance at the user angles and levels by integrating the source function.
+    ///
+    /// With `reuse_raw` the raw source amplitudes of the previous call (the same mode, another
+    /// albedo) are used again.
     fn user_intensities(
         &mut self,
         p: &Problem,
@@ -606,9 +611,10 @@ impl Solver {
         umu0: f64,
         albedo: f64,
         out: &mut Solution,
+        reuse_raw: bool,
     ) {
         with_streams!(self.nn, |nd| self
-            .user_intensities_sized(p, m, umu0, albedo, out, nd))
+            .user_intensities_sized(p, m, umu0, albedo, out, reuse_raw, nd))
     }
 
     #[inline(always)]
@@ -619,6 +625,7 @@ impl Solver {
         umu0: f64,
         albedo: f64,
         out: &mut Solution,
+        reuse_raw: bool,
         nd: D,
     ) {
         let (nn, nstr) = (nd.get(), p.nstr);
@@ -645,6 +652,10 @@ impl Solver {
         let itop = if m0 { p.fisot } else { 0.0 };
         let fac = p.fbeam / (4.0 * PI) * if m0 { 1.0 } else { 2.0 };
         let na = n2 + 3; // amplitudes per layer: nn top, nn bottom, beam, const(h), spare
+        let rs = 2 * n2 + 2; // raw amplitudes per direction and layer (see below)
+        if !reuse_raw {
+            self.amp_raw.resize(p.umu.len() * nl * rs, 0.0);
+        }
         let ncols = out
             .uu
             .first()
@@ -656,65 +667,92 @@ impl Solver {
             // Source amplitudes per layer. With `w_l = ½ ω'(2l+1)χ'_l Λ_l(μ_u)` and the parity-split
             // sums `y±_i = Σ_l w_l (±1)^{l+m} Λ_l(μ_i)`, the source of column `G⁺_j` is
             // `Σ_i c_i (G⁺_j(μ_i) y⁺_i + G⁺_j(-μ_i) y⁻_i)` (hemispheres swapped for the `-k_j` column).
+            // Raw amplitudes (before the column amplitudes `x`) at `amp_raw[(iu nl + lc) rs..]`: `2nn`
+            // column sources, the `2nn` projections `y`, the beam source and the conservative `h`
+            // part. They depend neither on the ground nor on `x`, so the solves of further albedos
+            // (`reuse_raw`) take them as they are; and a direction `-μ` after `μ` takes them from `μ`:
+            // `Λ_l(-μ) = (-1)^{l+m} Λ_l(μ)` swaps `y⁺` and `y⁻`, hence the two column sources (the
+            // same sums, the same numbers); only the beam source is summed anew.
+            let mirror = if reuse_raw {
+                None
+            } else {
+                (0..iu).find(|&i| p.umu[i] == -umu)
+            };
             self.amp.clear();
             self.amp.resize(na * nl, 0.0);
             for lc in 0..nl {
                 let lm = &self.modes[lc];
                 let ab = na * lc;
-                let y = &mut self.yproj;
-                y.clear();
-                y.resize(n2, 0.0);
-                let nh = self.nh;
-                let [ne, no] = lm.nterms;
-                let (ue, uo) = (
-                    &self.lam_u_par[2 * iu * nh..2 * iu * nh + ne],
-                    &self.lam_u_par[(2 * iu + 1) * nh..(2 * iu + 1) * nh + no],
-                );
-                for i in 0..nn {
-                    let even = dot(&lm.ya[2 * i * nh..2 * i * nh + ne], ue);
-                    let odd = dot(&lm.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no], uo);
-                    // weights c_i folded in
-                    y[i] = 0.5 * self.c[i] * (even + odd);
-                    y[nn + i] = 0.5 * self.c[i] * (even - odd);
-                }
-                let lg = m + ne.max(no) * 2;
-                let xs = if lg > m {
-                    let r = m..lg.min(nstr);
-                    dot3(&lm.gl[r.clone()], &lu_[r.clone()], &self.lam0[r])
-                } else {
-                    0.0
-                };
-                let (yp, ym) = y.split_at(nn);
-                {
-                    let (at, rest) = self.amp[ab..ab + n2].split_at_mut(nn);
-                    let abt = &mut rest[..nn];
-                    at.fill(0.0);
-                    abt.fill(0.0);
-                    for i in 0..nn {
-                        let (gu, gd) = (
-                            &lm.gt[i * nn..(i + 1) * nn],
-                            &lm.gt[(nn + i) * nn..(nn + i + 1) * nn],
+                let ro = (iu * nl + lc) * rs;
+                if !reuse_raw {
+                    let (done, cur) = self.amp_raw.split_at_mut(ro);
+                    let (raw, rest) = cur[..rs].split_at_mut(n2);
+                    let (y, tail) = rest.split_at_mut(n2);
+                    let nh = self.nh;
+                    let [ne, no] = lm.nterms;
+                    if let Some(im) = mirror {
+                        let src = &done[(im * nl + lc) * rs..(im * nl + lc + 1) * rs];
+                        raw[..nn].copy_from_slice(&src[nn..n2]);
+                        raw[nn..].copy_from_slice(&src[..nn]);
+                        y[..nn].copy_from_slice(&src[n2 + nn..2 * n2]);
+                        y[nn..].copy_from_slice(&src[n2..n2 + nn]);
+                    } else {
+                        let (ue, uo) = (
+                            &self.lam_u_par[2 * iu * nh..2 * iu * nh + ne],
+                            &self.lam_u_par[(2 * iu + 1) * nh..(2 * iu + 1) * nh + no],
                         );
-                        for j in 0..nn {
-                            at[j] += gu[j] * yp[i] + gd[j] * ym[i];
-                            abt[j] += gu[j] * ym[i] + gd[j] * yp[i];
+                        for i in 0..nn {
+                            let even = dot(&lm.ya[2 * i * nh..2 * i * nh + ne], ue);
+                            let odd = dot(&lm.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no], uo);
+                            // weights c_i folded in
+                            y[i] = 0.5 * self.c[i] * (even + odd);
+                            y[nn + i] = 0.5 * self.c[i] * (even - odd);
+                        }
+                        let (yp, ym) = y.split_at(nn);
+                        let (at, abt) = raw.split_at_mut(nn);
+                        at.fill(0.0);
+                        abt.fill(0.0);
+                        for i in 0..nn {
+                            let (gu, gd) = (
+                                &lm.gt[i * nn..(i + 1) * nn],
+                                &lm.gt[(nn + i) * nn..(nn + i + 1) * nn],
+                            );
+                            for j in 0..nn {
+                                at[j] += gu[j] * yp[i] + gd[j] * ym[i];
+                                abt[j] += gu[j] * ym[i] + gd[j] * yp[i];
+                            }
                         }
                     }
+                    let lg = m + ne.max(no) * 2;
+                    let xs = if lg > m {
+                        let r = m..lg.min(nstr);
+                        dot3(&lm.gl[r.clone()], &lu_[r.clone()], &self.lam0[r])
+                    } else {
+                        0.0
+                    };
+                    let (yp, ym) = y.split_at(nn);
+                    let (zu, zd) = lm.z.split_at(nn);
+                    let sz: f64 = (0..nn).map(|i| zu[i] * yp[i] + zd[i] * ym[i]).sum();
+                    tail[0] = sz + fac * xs;
+                    if m0 && fold {
+                        tail[0] += fac * self.tms_w[iu * nl + lc];
+                    }
+                    // conservative: bottom column 0 is (t - a)·1 + h; the "1" part gets the amplitude
+                    // of top column 0, the "h" part is `gh`.
+                    tail[1] = if lm.conservative {
+                        (0..nn).map(|i| lm.h[i] * (yp[i] - ym[i])).sum()
+                    } else {
+                        0.0
+                    };
                 }
-                let (zu, zd) = lm.z.split_at(nn);
-                let sz: f64 = (0..nn).map(|i| zu[i] * yp[i] + zd[i] * ym[i]).sum();
-                self.amp[ab + n2] = sz + fac * xs;
-                if m0 && fold {
-                    self.amp[ab + n2] += fac * self.tms_w[iu * nl + lc];
+                let cur = &self.amp_raw[ro..ro + rs];
+                let xl = &self.x[n2 * lc..n2 * (lc + 1)];
+                for ((a, r), x) in self.amp[ab..ab + n2].iter_mut().zip(&cur[..n2]).zip(xl) {
+                    *a = r * x;
                 }
-                for j in 0..n2 {
-                    self.amp[ab + j] *= self.x[n2 * lc + j];
-                }
-                // conservative: bottom column 0 is (t - a)·1 + h; the "1" part got the amplitude of
-                // top column 0 above, the "h" part is `gh`.
+                self.amp[ab + n2] = cur[2 * n2];
                 if lm.conservative {
-                    let gh: f64 = (0..nn).map(|i| lm.h[i] * (yp[i] - ym[i])).sum();
-                    self.amp[ab + n2 + 1] = gh * self.x[n2 * lc + nn];
+                    self.amp[ab + n2 + 1] = cur[2 * n2 + 1] * xl[nn];
                 }
             }
             // boundary radiance entering each layer along the direction
