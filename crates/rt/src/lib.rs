@@ -99,6 +99,17 @@
 //! the Householder + QL solver at 8–32 streams (its root iterations and the `n³` product of the two
 //! rank-1 steps), so it is not used.
 //!
+//! Work removed from the `m = 0` path outside the eigen-solver (callgrind per solve, aerosol
+//! nadir, `examples/rt_loop`; before → after): 4 streams 29.0k → 25.2k, 8: 62.1k → 49.7k, 16: 153k
+//! → 134k, 32: 611k → 533k. The boundary sweep replaces the dense LU from 4 streams on (the dense
+//! `4nn` LU of two layers did not skip the zero blocks of the top and ground rows); the Legendre
+//! tables of a mode are kept while the geometry (`m`, `nstr`, `μ0`, user angles) repeats, as it does
+//! for a spectral sweep of one scene; a user direction `-μ` takes its raw source amplitudes from
+//! `μ` (the Legendre parity swaps the two hemispheric projections) and further albedos of
+//! [`Solver::solve_albedos`] reuse them; no corrections pass runs when the TMS is folded into the
+//! beam source and no IMS is due. Wall time, fluxes + nadir, aerosol (same bench run, load ≈ 3.4):
+//! 2.0 → 1.5 µs (4 streams), 4.6 → 3.7 (8), 12.1 → 10.8 (16), 45.4 → 42.5 (32).
+//!
 //! Numerical safeguards: conservative scattering uses the exact linear-in-τ pair (no dithering of the
 //! albedo) whenever `ω' = 1` or the smallest `k²` is at the eigen-solver's round-off level; the beam
 //! resonance `k μ0 = 1` (e.g. `μ0` at a quadrature node in a non-scattering layer) shifts `μ0` of the
