@@ -230,6 +230,7 @@ fn embedded_atmosphere_vs_6s() {
         "L black, Tg>0.97, AOT 0.8, jump rem.",
         "L white, Tg>0.97, AOT<=0.4, jump rem.",
         "in-band 10-nm mean L white [rel]",
+        "spherical albedo incl. gas (ours) [abs]",
     ];
     let mut st: Vec<Stat> = names.iter().map(|_| Stat::default()).collect();
     let mut path_fail = 0usize;
@@ -255,6 +256,16 @@ fn embedded_atmosphere_vs_6s() {
         // "outside absorption bands" = 6S Tg above the threshold at λ and at both 10 nm neighbours: 6S samples a
         // 10 cm⁻¹ band at each λ, and in band wings single samples flip between window and line (1710–1720 nm)
         let tg_at: Vec<f64> = rows.iter().map(|r| r[c("Tg_all_total_1")]).collect();
+        // 6S's spherical albedo S is that of the scattering atmosphere alone (its gas transmittance multiplies
+        // the whole coupling term); ours includes the gas on the ground→scatterer→ground path. Like with like:
+        // the scattering-only value of the solver at each 6S wavelength.
+        let wl6: Vec<f64> = rows.iter().map(|r| r[cwl]).collect();
+        let s_scat: Vec<f64> = model
+            .scattering_nodes(&case.cfg, &wl6)
+            .unwrap()
+            .iter()
+            .map(|n| n.spherical_albedo)
+            .collect();
         for (ir, r) in rows.iter().enumerate() {
             let l = r[cwl];
             let i = spec
@@ -355,7 +366,8 @@ fn embedded_atmosphere_vs_6s() {
                         r[c("T_down_scat_total_1")]
                     );
                 }
-                st[6].add(s - r[c("spherical_albedo_total_1")], at);
+                st[6].add(s_scat[ir] - r[c("spherical_albedo_total_1")], at);
+                st[30].add(s - r[c("spherical_albedo_total_1")], at);
                 st[7].add(
                     w(&spec.t_dir_down) + w(&spec.t_dif_down) - r[c("T_down_scat_total_1")],
                     at,
@@ -438,10 +450,12 @@ fn embedded_atmosphere_vs_6s() {
         st[0].p95(),
         st[1].p95()
     );
-    // Spherical albedo and transmittances within 0.01: p95 0.003 / 0.002 / 0.0004, max 0.011 (s, AOT 0.8).
-    for k in [6, 7, 9] {
+    // Spherical albedo and transmittances within 0.01 (target met at every row): scattering-only spherical
+    // albedo max 0.0014, T↓ max 0.0029, T↑ max 0.0007. Our gas-inclusive s (the exported `spherical_albedo`)
+    // differs from 6S's scattering-only S by up to 0.011 (O2–O2 at 577/1065/1270 nm, H2O wings), reported above.
+    for (k, max) in [(6, 0.002), (7, 0.004), (9, 0.001)] {
         assert!(
-            st[k].p95() < 0.005 && st[k].max < 0.012,
+            st[k].p95() < 0.003 && st[k].max < max,
             "{}: p95 {} max {}",
             names[k],
             st[k].p95(),

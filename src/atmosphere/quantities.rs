@@ -30,7 +30,8 @@ pub struct AtmosphereSpectrum {
     pub t_dir_up: Vec<f64>,
     /// Diffuse scattering transmittance ground→sensor.
     pub t_dif_up: Vec<f64>,
-    /// Spherical albedo of the atmosphere seen from the ground, s in eq. 11.
+    /// Spherical albedo of the atmosphere seen from the ground, s in eq. 11, with the gas absorption of the
+    /// ground→scatterer→ground path included (6S's S is the scattering atmosphere's alone).
     pub spherical_albedo: Vec<f64>,
     /// At-sensor path radiance over a black ground, W m⁻² sr⁻¹ µm⁻¹.
     pub path_radiance_w_m2_sr_um: Vec<f64>,
