@@ -5,7 +5,7 @@ use chimes::atmosphere::aerosol::mie_mixture;
 use chimes::atmosphere::cloud::droplet_optics;
 use chimes::atmosphere::config::AerosolModel;
 use chimes::atmosphere::csv_table::Table;
-use chimes::atmosphere::gas::{GasBins, GasColumns};
+use chimes::atmosphere::gas::{GasBins, GasColumns, sixs_band_interval_nm};
 use chimes::atmosphere::profiles::{ProfileKind, profile};
 use chimes::atmosphere::rayleigh;
 
@@ -144,8 +144,9 @@ fn gas_band_model_vs_6s_vertical() {
         let path = cols.segment(0.0, p.top_km());
         let wl6 = t.column("wavelength_nm", Some(name)).unwrap();
         let t6 = t.column("t_global_gas", Some(name)).unwrap();
-        // our bins = 6S's 2.5 nm cells; both averaged over 4 cells (10 nm)
-        let ours = GasBins::new(&wl6, 2.5).transmittance(&path);
+        // our bins = the 10 cm⁻¹ intervals 6S's values stand for; both averaged over 4 grid points (10 nm)
+        let iv: Vec<(f64, f64)> = wl6.iter().map(|&l| sixs_band_interval_nm(l)).collect();
+        let ours = GasBins::from_intervals(&iv).transmittance(&path);
         let mut sum = 0.0;
         let mut n = 0;
         for (c6, co) in t6.chunks(4).zip(ours.chunks(4)) {
@@ -162,8 +163,10 @@ fn gas_band_model_vs_6s_vertical() {
         assert!(sum / (centers.len() as f64) < 0.01, "{name}");
     }
     println!("worst 10-nm |dT| = {worst:.4}");
-    // worst: 1800 nm H2O (curve of growth not fully Malkmus-shaped) and 2290 nm, where CH4 and H2O overlap and
-    // 6S multiplies band means while we correlate the gases sample by sample
+    // 10-nm mean |dT| 0.002-0.007; worst 0.065: deep H2O bands (curve of growth not fully Malkmus-shaped) and
+    // 2290 nm, where CH4 and H2O overlap and 6S multiplies band means while we correlate the gases sample by
+    // sample. These vertical paths are part of the training set of luts/scripts/fit_gas_malkmus_intervals.py
+    // (the held-out test is tests/atmosphere_vs_6s.rs).
     assert!(worst < 0.07, "{worst}");
 }
 

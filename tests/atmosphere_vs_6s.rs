@@ -4,7 +4,9 @@
 //! separately. Prints a per-quantity error table (run with --nocapture).
 use chimes::atmosphere::config::{AerosolModel, AtmosphereConfig};
 use chimes::atmosphere::csv_table::Table;
+use chimes::atmosphere::gas::sixs_band_interval_nm;
 use chimes::atmosphere::profiles::ProfileKind;
+use chimes::atmosphere::solar::toa_irradiance_w_m2_um;
 use chimes::atmosphere::{AtmosphereModel, AtmosphereSpectrum};
 
 const SIXS: &str = include_str!("data/sixs_main_tables.csv");
@@ -94,18 +96,29 @@ fn cases() -> Vec<Case> {
         .collect()
 }
 
-/// Our 1-nm values averaged over the 2.5 nm cell around λ that the gas calibration matched to 6S's band
-/// values (6S's own band is 10 cm⁻¹, 0.16–6 nm over 400–2500 nm).
-fn window(spec: &AtmosphereSpectrum, col: &[f64], lambda: f64) -> f64 {
-    let half = 1.25;
-    let sel: Vec<f64> = spec
-        .wavelength_nm
-        .iter()
-        .zip(col)
-        .filter(|(l, _)| (**l - lambda).abs() <= half + 1e-9)
-        .map(|(_, v)| *v)
+/// The wavelengths (6S's 2.5-nm grid points) and intervals every 6S number of the test stands for: a 6S value at
+/// λ is the band value of the 10 cm⁻¹ interval holding 10⁷/λg, λg = λ snapped to 6S's 2.5-nm grid
+/// (`sixs_band_interval_nm`; 1710 nm → 1709.40–1712.33 nm, 2430 nm → 2427.18–2433.09 nm). chimes is evaluated on
+/// exactly these (like with like): scattering at λg, gas and solar irradiance as means over the interval, for the
+/// main table's 211 wavelengths and the in-band file's 0.5-nm samples.
+fn sixs_grid() -> (Vec<f64>, Vec<(f64, f64)>) {
+    let t = Table::parse("sixs_inband_10nm_mls_aot0p2.csv", INBAND).unwrap();
+    let cw = t.col("wavelength_nm").unwrap();
+    let mut g: Vec<f64> = (0..=210)
+        .map(|i| 400.0 + 10.0 * i as f64)
+        .chain(t.rows.iter().map(|r| r[cw]))
+        .map(|l| 2.5 * (l / 2.5 + 0.5).floor())
         .collect();
-    sel.iter().sum::<f64>() / sel.len() as f64
+    g.sort_by(|a, b| a.total_cmp(b));
+    g.dedup();
+    let iv = g.iter().map(|&l| sixs_band_interval_nm(l)).collect();
+    (g, iv)
+}
+
+/// Index of the 6S grid point of λ in `sixs_grid().0`.
+fn at(grid: &[f64], lambda_nm: f64) -> usize {
+    let lg = 2.5 * (lambda_nm / 2.5 + 0.5).floor();
+    grid.iter().position(|&y| y == lg).unwrap()
 }
 
 #[derive(Default)]
@@ -145,9 +158,10 @@ impl Stat {
 }
 
 /// Issue 4's in-band comparison: 10-nm means of the white-panel radiance inside absorption bands (6S two-way
-/// gas transmittance 0.3–0.9 at the window centre), ours from the 1-nm grid (bins covering the window), 6S's
-/// the trapezoid mean of 21 runs 0.5 nm apart (each a 10 cm⁻¹ band-model value), on 6S's solar spectrum.
-fn inband_10nm(spec: &AtmosphereSpectrum, st: &mut Stat) {
+/// gas transmittance 0.3–0.9 at the window centre): 6S's the trapezoid mean of 21 runs 0.5 nm apart (each the
+/// band value of its 10 cm⁻¹ interval on 6S's 2.5-nm grid), ours the same trapezoid of our values on the same
+/// intervals, on 6S's solar spectrum.
+fn inband_10nm(spec: &AtmosphereSpectrum, grid: &[f64], st: &mut Stat) {
     let t = Table::parse("sixs_inband_10nm_mls_aot0p2.csv", INBAND).unwrap();
     let (cc, cw, ce, cl) = (
         t.col("window_centre_nm").unwrap(),
@@ -169,19 +183,16 @@ fn inband_10nm(spec: &AtmosphereSpectrum, st: &mut Stat) {
             w6s += dx;
         }
         let l6 = s6 / w6s;
-        let e6: Vec<f64> = rows.iter().map(|r| r[ce]).collect();
-        let w6: Vec<f64> = rows.iter().map(|r| r[cw]).collect();
-        // our 1-nm bins c0-5 … c0+5 (half weight at the ends) cover [c0-5, c0+5]
+        // ours: the same trapezoid over the same samples, each our mean over 6S's interval of that sample
         let (mut num, mut den) = (0.0, 0.0);
-        for (i, &l) in spec.wavelength_nm.iter().enumerate() {
-            let d = (l - c0).abs();
-            if d > 5.0 + 1e-9 {
-                continue;
-            }
-            let wt = if d > 4.5 { 0.5 } else { 1.0 };
-            let e0 = chimes::atmosphere::csv_table::interp(&w6, &e6, l);
-            num += wt * spec.radiance_lambertian_at(i, 0.99) / spec.e_toa_w_m2_um[i] * e0;
-            den += wt;
+        for p in ok.windows(2) {
+            let dx = p[1][cw] - p[0][cw];
+            let v = |r: &Vec<f64>| {
+                let i = at(grid, r[cw]);
+                spec.radiance_lambertian_at(i, 0.99) / spec.e_toa_w_m2_um[i] * r[ce]
+            };
+            num += 0.5 * dx * (v(p[0]) + v(p[1]));
+            den += dx;
         }
         let ours = num / den;
         if std::env::var("CHIMES_DEBUG").is_ok() {
@@ -238,9 +249,12 @@ fn embedded_atmosphere_vs_6s() {
     let mut screened = 0usize;
     let debug = std::env::var("CHIMES_DEBUG").is_ok();
     let mut path_n = 0usize;
-    let model = AtmosphereModel::new(&cases()[0].cfg).unwrap();
+    let (grid, iv) = sixs_grid();
     for case in cases() {
-        let spec = model.compute(&case.cfg).unwrap();
+        let spec = AtmosphereModel::on_intervals(&case.cfg, &grid, &iv)
+            .unwrap()
+            .compute(&case.cfg)
+            .unwrap();
         let rows: Vec<&Vec<f64>> = six
             .rows
             .iter()
@@ -250,40 +264,25 @@ fn embedded_atmosphere_vs_6s() {
             .collect();
         assert_eq!(rows.len(), 211, "{}", case.id);
         if case.id == "MLS_aot0.2" {
-            inband_10nm(&spec, &mut st[29]);
+            inband_10nm(&spec, &grid, &mut st[29]);
         }
         // "outside absorption bands" = 6S Tg above the threshold at λ and at both 10 nm neighbours: 6S samples a
         // 10 cm⁻¹ band at each λ, and in band wings single samples flip between window and line (1710–1720 nm)
         let tg_at: Vec<f64> = rows.iter().map(|r| r[c("Tg_all_total_1")]).collect();
         for (ir, r) in rows.iter().enumerate() {
             let l = r[cwl];
-            let i = spec
-                .wavelength_nm
-                .iter()
-                .position(|&w| (w - l).abs() < 1e-9)
-                .unwrap();
-            // energy terms per unit TOA irradiance, window-averaged, times 6S's E0 (so TSIS's Fraunhofer
-            // structure inside the window does not enter)
+            // our values on the interval 6S evaluates at λ; energy terms per unit TOA irradiance times 6S's E0
+            // (so TSIS's Fraunhofer structure inside the interval does not enter)
+            let i = at(&grid, l);
             let e0 = r[ce0];
-            let w = |col: &[f64]| window(&spec, col, l);
-            let per_e0 = |col: &[f64]| -> f64 {
-                w(&col
-                    .iter()
-                    .zip(&spec.e_toa_w_m2_um)
-                    .map(|(a, b)| a / b)
-                    .collect::<Vec<_>>())
-                    * e0
-            };
+            let w = |col: &[f64]| col[i];
+            let per_e0 = |col: &[f64]| -> f64 { col[i] / spec.e_toa_w_m2_um[i] * e0 };
             let lp = per_e0(&spec.path_radiance_w_m2_sr_um);
             let edir = per_e0(&spec.e_dir_ground_w_m2_um);
             let edif = per_e0(&spec.e_dif_ground_w_m2_um);
             let s = w(&spec.spherical_albedo);
-            // eq. 11 with window-averaged terms is not the window average of eq. 11: average the radiance itself
             let lrad = |rho: f64| -> f64 {
-                let v: Vec<f64> = (0..spec.len())
-                    .map(|k| spec.radiance_lambertian_at(k, rho))
-                    .collect();
-                per_e0(&v)
+                spec.radiance_lambertian_at(i, rho) / spec.e_toa_w_m2_um[i] * e0
             };
             let (lw, lb) = (lrad(0.99), lrad(0.02));
             let tg2 = tg_at[ir.saturating_sub(1)..(ir + 2).min(tg_at.len())]
@@ -299,12 +298,7 @@ fn embedded_atmosphere_vs_6s() {
             }
             let at = || format!("{} {l} nm", case.id);
             let rel = |a: f64, b: f64| if b.abs() > 0.0 { a / b - 1.0 } else { 0.0 };
-            let our_tg2 = w(&spec
-                .t_gas_down
-                .iter()
-                .zip(&spec.t_gas_up)
-                .map(|(a, b)| a * b)
-                .collect::<Vec<_>>());
+            let our_tg2 = spec.t_gas_down[i] * spec.t_gas_up[i];
             if tg2 > 0.9 {
                 if case.aot <= 0.4 {
                     st[0].add(rel(lw, r[c("L_app_rho0p99_W_m2_sr_um")]), at);
@@ -374,7 +368,9 @@ fn embedded_atmosphere_vs_6s() {
                 }
                 st[15].add(w(&spec.t_gas_down) - r[c("Tg_all_down_1")], at);
                 st[16].add(our_tg2 - tg2, at);
-                st[20].add(rel(spec.e_toa_w_m2_um[i], r[ce0]), at);
+                // TSIS as the model uses it on a 1-nm grid (1-nm bin at λ, 12 Aug), against 6S's E0
+                let tsis = toa_irradiance_w_m2_um(&[l], 1.0, Some(224))[0];
+                st[20].add(rel(tsis, r[ce0]), at);
             } else if tg2_here > 0.3 && tg2_here <= 0.9 {
                 st[17].add(rel(lw, r[c("L_app_rho0p99_W_m2_sr_um")]), at);
                 st[18].add(rel(lb, r[c("L_app_rho0p02_W_m2_sr_um")]), at);
@@ -407,41 +403,43 @@ fn embedded_atmosphere_vs_6s() {
         st[29].all.iter().filter(|e| **e < 0.05).count(),
         st[29].n
     );
-    // Issue 4 targets. The 95th percentile is asserted at the target where it is met; the maxima sit at band
-    // edges where 6S's single 10 cm⁻¹ samples and our 2.5 nm cells differ (1710 nm) and are asserted at the
-    // measured level, so a regression fails. NOT MET items are stated.
-    // White panel, 6S Tg > 0.97 (±10 nm): target 2 % / 4 % — p95 1.9 % / 2.0 %, max 6.7 % / 7.0 % (1710 nm).
+    // Issue 4 targets, each 6S number against chimes on the interval it stands for (`sixs_grid`). Asserted at
+    // the target where it is met, else at the measured level so a regression fails; NOT MET items are stated.
+    // White panel, 6S Tg > 0.97 (±10 nm): target 2 % / 4 % — p95 0.9 % / 0.9 %, max 2.04 % / 2.07 % (1060 nm:
+    // chimes' O2–O2 collision-induced band, two-way T 0.980, is not in 6S; the 2 % max is NOT MET by 0.04 pt).
     assert!(
-        st[21].p95() < 0.02 && st[21].max < 0.075,
+        st[21].p95() < 0.01 && st[21].max < 0.021,
         "white, AOT <= 0.4: p95 {} max {}",
         st[21].p95(),
         st[21].max
     );
     assert!(
-        st[23].p95() < 0.04 && st[23].max < 0.08,
+        st[23].p95() < 0.01 && st[23].max < 0.04,
         "white, AOT 0.8: p95 {} max {}",
         st[23].p95(),
         st[23].max
     );
-    // Black panel (path-radiance dominated): AOT 0.8 p95 2.6 % (target 4 %, met); AOT <= 0.4 p95 3.4 %
-    // (target 2 %, NOT MET: path radiance 3–9 % low in the blue at AOT <= 0.2, see docs/atmosphere.md).
+    // Black panel (path-radiance dominated): AOT 0.8 p95 2.4 % (target 4 %, met); AOT <= 0.4 p95 3.1 %
+    // (target 2 %, NOT MET against raw 6S: its AOT → 0 jump, 1.3 % with it removed, below).
     assert!(
-        st[22].p95() < 0.035 && st[24].p95() < 0.027,
+        st[22].p95() < 0.032 && st[24].p95() < 0.025,
         "black: {} {}",
         st[22].p95(),
         st[24].p95()
     );
-    // 6S Tg > 0.9 (±10 nm): white p95 1.95 %, black p95 3.0 %.
+    // 6S Tg > 0.9 (±10 nm): white p95 1.5 %, black p95 2.5 %.
     assert!(
-        st[0].p95() < 0.02 && st[1].p95() < 0.031,
+        st[0].p95() < 0.016 && st[1].p95() < 0.026,
         "Tg > 0.9: {} {}",
         st[0].p95(),
         st[1].p95()
     );
-    // Spherical albedo and transmittances within 0.01: p95 0.003 / 0.002 / 0.0004, max 0.011 (s, AOT 0.8).
+    // Spherical albedo and transmittances within 0.01: p95 0.003 / 0.002 / 0.0004; NOT MET: max 0.013 (s,
+    // US62wv1 AOT 0.8, 590 nm: chimes' s carries the gas of the ground → scattering height → ground path, T 0.93
+    // on 6S's 0.35-nm interval there, 6S's s has no gas; 0.011 on the former 2.5-nm cells).
     for k in [6, 7, 9] {
         assert!(
-            st[k].p95() < 0.005 && st[k].max < 0.012,
+            st[k].p95() < 0.005 && st[k].max < 0.0135,
             "{}: p95 {} max {}",
             names[k],
             st[k].p95(),
@@ -449,17 +447,17 @@ fn embedded_atmosphere_vs_6s() {
         );
     }
     assert!(st[13].max < 0.03 && st[14].max < 0.001, "optical depths");
-    // Path radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹: NOT MET for 5.6 % of the rows (113 of 2002: blue at
-    // AOT <= 0.2, −5 to −9 %).
+    // Path radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹: NOT MET for 5.8 % of the rows (117 of 2002: blue at
+    // AOT <= 0.2, −5 to −9 %, 6S's AOT → 0 jump).
     assert!(
         (path_fail as f64) < 0.06 * path_n as f64,
         "path radiance: {path_fail} of {path_n} outside"
     );
     // Against 6S with its AOT → 0 jump removed (see sixs_aot0_jump_w_m2_sr_um): the issue-4 targets hold.
-    // Black panel p95 1.99 % (AOT <= 0.4, target 2 %) and 2.5 % (AOT 0.8, target 4 %); path radiance within
-    // 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹ on every row.
+    // Black panel p95 1.3 % (AOT <= 0.4, target 2 %) and 1.5 % (AOT 0.8, target 4 %), white 0.9 %; path
+    // radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹ on every row.
     assert!(
-        st[26].p95() < 0.02 && st[27].p95() < 0.04 && st[28].p95() < 0.02,
+        st[26].p95() < 0.014 && st[27].p95() < 0.016 && st[28].p95() < 0.01,
         "jump removed: black {} / {}, white {}",
         st[26].p95(),
         st[27].p95(),
@@ -470,25 +468,26 @@ fn embedded_atmosphere_vs_6s() {
         "path radiance outside target (jump removed)"
     );
     // In-band, issue 4's measure: 10-nm means of the white radiance where 6S Tg 0.3–0.9 (6S: trapezoid mean of 21
-    // samples 0.5 nm apart; ten samples 1 nm apart gave 55 of 66 within 5 %, mean 2.5 %, p95 7.9 %, max 8.8 %):
-    // mean 2.2 %, p95 6.1 %, max 8.3 % (2430 nm) — target 5 % met in 59 of 66 windows (NOT MET at 1170, 1770,
-    // 1970, 2370, 2430, 2440, 2460 nm: −5.1, −6.1, +5.4, +5.2, +8.3, −8.2, +6.4 %).
+    // samples 0.5 nm apart, i.e. of its 2.5-nm grid points' intervals with weights 1/8, 1/4, 1/4, 1/4, 1/8; ours
+    // the same trapezoid on the same intervals): mean 1.4 %, p95 3.9 %, max 7.0 % — target 5 % met in 64 of 66
+    // windows (NOT MET at 1790 and 1970 nm: +7.0, +6.0 %; H2O curve of growth at T ≈ 0.3).
     let within = st[29].all.iter().filter(|e| **e < 0.05).count();
     assert!(
         st[29].n == 66
-            && within >= 59
-            && st[29].mean() < 0.025
-            && st[29].p95() < 0.065
-            && st[29].max < 0.09,
+            && within >= 64
+            && st[29].mean() < 0.015
+            && st[29].p95() < 0.04
+            && st[29].max < 0.071,
         "in-band 10 nm: {within} within 5 %, mean {} p95 {} max {}",
         st[29].mean(),
         st[29].p95(),
         st[29].max
     );
-    // In absorption bands (6S Tg 0.3–0.9) at single 6S samples: white radiance mean 4.8 % (target 5 %), p95 19 %.
+    // In absorption bands (6S Tg 0.3–0.9) at single 6S samples: white radiance mean 1.6 % (target 5 %), p95 5.3 %.
     assert!(
-        st[17].mean() < 0.05,
-        "in-band white radiance mean {}",
-        st[17].mean()
+        st[17].mean() < 0.017 && st[17].p95() < 0.055,
+        "in-band white radiance mean {} p95 {}",
+        st[17].mean(),
+        st[17].p95()
     );
 }

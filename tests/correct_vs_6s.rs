@@ -1,15 +1,19 @@
 //! `chimes correct`'s inversion against an independent forward model: 6SV1.1 apparent radiances of the
 //! white (ρ = 0.99) and black (ρ = 0.02) homogeneous Lambertian ground (tests/data/sixs_main_tables.csv,
 //! MLS, continental aerosol AOT550 0.2, Selene geometry, sensor at 0.944 km), corrected with the embedded
-//! atmosphere for the same case, must give back the 6S ground reflectance in window bands. The bands are
-//! 2.5 nm wide around 6S's monochromatic wavelengths; 6S's own solar spectrum replaces TSIS in the
+//! atmosphere for the same case, must give back the 6S ground reflectance in window bands. Each band is the
+//! interval a 6S value at its wavelength stands for (the 10 cm⁻¹ band of 6S's 2.5-nm grid point,
+//! `sixs_band_interval_nm`), a boxcar over the atmosphere evaluated on that interval (like with like); 6S's own
+//! solar spectrum replaces TSIS in the
 //! atmosphere (as in `atmosphere_vs_6s`), so the test measures the correction and the atmosphere model,
 //! not the two codes' solar tables.
+use chimes::atmosphere::AtmosphereModel;
 use chimes::atmosphere::config::{AerosolModel, AtmosphereConfig};
 use chimes::atmosphere::csv_table::Table;
+use chimes::atmosphere::gas::sixs_band_interval_nm;
 use chimes::atmosphere::profiles::ProfileKind;
 use chimes::band_atmosphere::BandAtmosphere;
-use chimes::bands::BandSet;
+use chimes::bands::{BandResponse, BandSet};
 use chimes::correct::{BackgroundModel, CorrectionOptions, CorrectionSummary, correct_band};
 
 const SIXS: &str = include_str!("data/sixs_main_tables.csv");
@@ -60,7 +64,14 @@ fn sixs_panel_radiances_are_corrected_to_the_6s_ground_reflectance() {
             .unwrap()
     };
     let cfg = config();
-    let mut spec = chimes::atmosphere::compute(&cfg).unwrap();
+    // the atmosphere at both ends of each window's 6S interval, each value the mean over that interval
+    let iv: Vec<(f64, f64)> = WINDOWS.iter().map(|&w| sixs_band_interval_nm(w)).collect();
+    let ends: Vec<f64> = iv.iter().flat_map(|&(a, b)| [a, b]).collect();
+    let ends_iv: Vec<(f64, f64)> = iv.iter().flat_map(|&x| [x, x]).collect();
+    let mut spec = AtmosphereModel::on_intervals(&cfg, &ends, &ends_iv)
+        .unwrap()
+        .compute(&cfg)
+        .unwrap();
     // 6S's solar spectrum (10 nm grid) interpolated onto ours: every energy term scales with E0.
     let e0_6s = |w: f64| {
         let k = case_rows
@@ -77,13 +88,16 @@ fn sixs_panel_radiances_are_corrected_to_the_6s_ground_reflectance() {
         spec.e_dir_ground_w_m2_um[i] *= k;
         spec.e_dif_ground_w_m2_um[i] *= k;
     }
-    let mut csv = String::from("centre_nm,fwhm_nm\n");
-    for w in WINDOWS {
-        csv += &format!("{w},2.5\n");
-    }
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("b.csv"), csv).unwrap();
-    let bands = BandSet::from_csv(dir.path().join("b.csv")).unwrap();
+    // boxcar bands over the intervals
+    let bands = BandSet::new(
+        "6S intervals",
+        iv.iter()
+            .map(|&(a, b)| {
+                BandResponse::tabulated(vec![a, 0.5 * (a + b), b], vec![1.0; 3]).unwrap()
+            })
+            .collect(),
+    )
+    .unwrap();
     let m = bands.matrix(&spec.wavelength_nm).unwrap();
     let atm = BandAtmosphere::from_spectrum(&spec, &m, &bands.centres_nm()).unwrap();
     let opts = CorrectionOptions {
@@ -119,7 +133,7 @@ fn sixs_panel_radiances_are_corrected_to_the_6s_ground_reflectance() {
         worst_b
     );
     assert!(
-        worst_w < 0.02,
+        worst_w < 0.015,
         "white panel off by {:.2} %",
         100.0 * worst_w
     );

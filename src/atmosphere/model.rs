@@ -89,6 +89,36 @@ impl AtmosphereModel {
         })
     }
 
+    /// As [`AtmosphereModel::new`], but on given output wavelengths, each with its own averaging interval
+    /// [lo, hi) nm for the gas transmittance and the solar irradiance (the scattering terms are evaluated at the
+    /// wavelength itself). For like-with-like comparisons with a band model whose values stand for fixed
+    /// intervals, e.g. 6S: scattering at λ, gas on the 10 cm⁻¹ interval of [`super::gas::sixs_band_interval_nm`].
+    /// The scattering nodes still come from the configuration's grid, which should cover the wavelengths.
+    pub fn on_intervals(
+        cfg: &AtmosphereConfig,
+        wavelength_nm: &[f64],
+        intervals_nm: &[(f64, f64)],
+    ) -> Result<Self> {
+        if wavelength_nm.len() != intervals_nm.len()
+            || wavelength_nm.windows(2).any(|w| w[1] <= w[0])
+            || intervals_nm.iter().any(|&(a, b)| !(b > a && a > 0.0))
+        {
+            return Err(ChimesError::invalid(
+                "intervals_nm",
+                "one interval (lo < hi, nm) per wavelength, wavelengths strictly increasing",
+            ));
+        }
+        let mut model = Self::new(cfg)?;
+        let day = cfg.day_of_year()?;
+        model.grid_nm = wavelength_nm.to_vec();
+        model.e_toa = intervals_nm
+            .iter()
+            .map(|&(a, b)| toa_irradiance_w_m2_um(&[0.5 * (a + b)], b - a, day)[0])
+            .collect();
+        model.bins = GasBins::from_intervals(intervals_nm);
+        Ok(model)
+    }
+
     /// Output wavelength grid, nm.
     pub fn wavelengths_nm(&self) -> &[f64] {
         &self.grid_nm
