@@ -23,6 +23,10 @@ pub struct BandMatrix {
     dense: bool,
 }
 
+/// Largest dense factorisation whose row updates run over whole rows (see
+/// [`BandMatrix::factor_dense_sized`]); `2nn` blocks up to 64 streams.
+const PROW_MAX: usize = 64;
+
 /// The factorisation met an exactly zero pivot (the system is singular).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Singular(pub usize);
@@ -213,14 +217,36 @@ impl BandMatrix {
             }
             let inv = 1.0 / a[k * n + k];
             let (top, bottom) = a.split_at_mut((k + 1) * n);
-            let rk = &top[k * n + k + 1..(k + 1) * n];
-            for i in 0..n - k - 1 {
-                let row = &mut bottom[i * n..(i + 1) * n];
-                let l = row[k] * inv;
-                row[k] = l;
-                if l != 0.0 {
-                    for (x, y) in row[k + 1..].iter_mut().zip(rk) {
-                        *x -= l * y;
+            if n <= PROW_MAX {
+                // The update runs over whole rows (fixed length: unrolled into vector operations when
+                // `n` is a compile-time [`Dim`]) with a copy of the pivot row that is zero up to
+                // column `k`: `x - l·0 = x` leaves the multipliers there as they are (`|l| <= 1`),
+                // columns `> k` get exactly `x - l·y` as in the variable-length loop, whose short
+                // trip counts cost more loop overhead than the extra operations.
+                let mut prow = [0.0f64; PROW_MAX];
+                let prow = &mut prow[..n];
+                for (j, (p, &t)) in prow.iter_mut().zip(&top[k * n..(k + 1) * n]).enumerate() {
+                    *p = if j > k { t } else { 0.0 };
+                }
+                let prow = &*prow;
+                for row in bottom.chunks_exact_mut(n) {
+                    let l = row[k] * inv;
+                    if l != 0.0 {
+                        for (x, y) in row.iter_mut().zip(prow) {
+                            *x -= l * y;
+                        }
+                    }
+                    row[k] = l;
+                }
+            } else {
+                let rk = &top[k * n + k + 1..(k + 1) * n];
+                for row in bottom.chunks_exact_mut(n) {
+                    let l = row[k] * inv;
+                    row[k] = l;
+                    if l != 0.0 {
+                        for (x, y) in row[k + 1..].iter_mut().zip(rk) {
+                            *x -= l * y;
+                        }
                     }
                 }
             }

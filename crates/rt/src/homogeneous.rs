@@ -123,19 +123,20 @@ fn solve_lt(lt: &[f64], n: usize, x: &mut [f64]) {
     }
 }
 
-/// `y = Lᵀ x` with `lt = Lᵀ` row-major.
+/// `y = Lᵀ x` with `lt = Lᵀ` row-major, zero below the diagonal: whole rows (a fixed length once
+/// inlined with a constant `n`) cost less than the variable-length triangle.
 #[inline(always)]
 fn mul_lt(lt: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
     for i in 0..n {
-        y[i] = dot(&lt[i * n + i..(i + 1) * n], &x[i..n]);
+        y[i] = dot(&lt[i * n..(i + 1) * n], &x[..n]);
     }
 }
 
-/// `y = L x` with `la = L` row-major (lower triangular).
+/// `y = L x` with `la = L` row-major, zero above the diagonal (whole rows, as [`mul_lt`]).
 #[inline(always)]
 fn mul_l(la: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
     for i in 0..n {
-        y[i] = dot(&la[i * n..i * n + i + 1], &x[..=i]);
+        y[i] = dot(&la[i * n..(i + 1) * n], &x[..n]);
     }
 }
 
