@@ -37,6 +37,75 @@ pub fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
     }
 }
 
+/// Longest row [`accumulate`] keeps in a local array (`nn` up to 64 streams).
+pub const ACC_MAX: usize = 32;
+
+/// `out += Σ c_k x_k` over `terms` (each `x_k` at least `out.len()` long), in the order of the terms,
+/// with the sum held in a local array while it is formed: rows of different `Vec`s may alias as far
+/// as the compiler knows, so an `axpy` straight into `out` is compiled as scalar loads and stores per
+/// element, while a local accumulator stays in vector registers. The same operations in the same
+/// order as the `axpy` sequence, so the same numbers.
+#[inline(always)]
+pub fn accumulate<'a>(out: &mut [f64], terms: impl IntoIterator<Item = (f64, &'a [f64])>) {
+    // the smallest local array that holds the row (one branch survives for a constant length)
+    match out.len() {
+        0..=4 => accumulate_in::<4>(out, terms),
+        5..=8 => accumulate_in::<8>(out, terms),
+        9..=16 => accumulate_in::<16>(out, terms),
+        17..=ACC_MAX => accumulate_in::<ACC_MAX>(out, terms),
+        _ => {
+            for (c, x) in terms {
+                axpy(out, c, x);
+            }
+        }
+    }
+}
+
+/// `out = Σ c_k x_k` (the sum started from zero, as [`accumulate`] on a zeroed `out`; `out` need not
+/// be zeroed).
+#[inline(always)]
+pub fn accumulate_into<'a>(out: &mut [f64], terms: impl IntoIterator<Item = (f64, &'a [f64])>) {
+    match out.len() {
+        0..=4 => accumulate_new::<4>(out, terms),
+        5..=8 => accumulate_new::<8>(out, terms),
+        9..=16 => accumulate_new::<16>(out, terms),
+        17..=ACC_MAX => accumulate_new::<ACC_MAX>(out, terms),
+        _ => {
+            out.fill(0.0);
+            for (c, x) in terms {
+                axpy(out, c, x);
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn accumulate_new<'a, const M: usize>(
+    out: &mut [f64],
+    terms: impl IntoIterator<Item = (f64, &'a [f64])>,
+) {
+    let mut buf = [0.0f64; M];
+    let acc = &mut buf[..out.len()];
+    for (c, x) in terms {
+        axpy(acc, c, x);
+    }
+    out.copy_from_slice(acc);
+}
+
+#[inline(always)]
+fn accumulate_in<'a, const M: usize>(
+    out: &mut [f64],
+    terms: impl IntoIterator<Item = (f64, &'a [f64])>,
+) {
+    let mut buf = [0.0f64; M];
+    let acc = &mut buf[..out.len()];
+    acc.copy_from_slice(out);
+    for (c, x) in terms {
+        axpy(acc, c, x);
+    }
+    out.copy_from_slice(acc);
+}
+
 /// A matrix dimension: a run-time `usize`, or [`Fixed`] when it is known at compile time.
 ///
 /// The hot routines take their sizes through this trait and are instantiated for the stream counts

@@ -20,7 +20,7 @@
 //! Conservative scattering (`k² ≈ 0` in mode 0) makes the pair `e^{±kτ}` degenerate; it is replaced
 //! by the exact pair `I = 1` and `I(±μ_i) = τ ± h_i` with `(1 - D_odd W) h = μ` (error `O(k² τ²)`).
 use crate::RtError;
-use crate::dense::{Dim, avx2_dispatch, axpy, dot, with_streams};
+use crate::dense::{Dim, accumulate, accumulate_into, avx2_dispatch, axpy, dot, with_streams};
 use crate::symeig::SymEigen;
 
 /// Below this `k²` the smallest mode-0 pair is treated as conservative (`O(k²τ²) ≤ 4e-10` for τ ≤ 200).
@@ -216,9 +216,8 @@ impl LayerMode {
         let ltab = geo.lam_par_t;
         let la = &mut self.la;
         let bm = &mut self.bm;
-        la.clear();
+        // every entry is written below (no zeroing needed)
         la.resize(nn * nn, 0.0);
-        bm.clear();
         bm.resize(nn * nn, 0.0);
         for i in 0..nn {
             let (ye, yo) = (
@@ -226,12 +225,14 @@ impl LayerMode {
                 &self.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no],
             );
             let (ai, bi) = (&mut la[i * nn..(i + 1) * nn], &mut bm[i * nn..(i + 1) * nn]);
-            for (r, &y) in yo.iter().enumerate() {
-                axpy(ai, y, &ltab[(nh + r) * nn..(nh + r + 1) * nn]);
-            }
-            for (r, &y) in ye.iter().enumerate() {
-                axpy(bi, y, &ltab[r * nn..(r + 1) * nn]);
-            }
+            accumulate_into(
+                ai,
+                (yo.iter().enumerate()).map(|(r, &y)| (y, &ltab[(nh + r) * nn..(nh + r + 1) * nn])),
+            );
+            accumulate_into(
+                bi,
+                (ye.iter().enumerate()).map(|(r, &y)| (y, &ltab[r * nn..(r + 1) * nn])),
+            );
             let si = geo.s[i];
             for j in 0..nn {
                 let ss = si * geo.s[j];
@@ -286,7 +287,6 @@ impl LayerMode {
             }
         }
         let cmat = &mut self.cmat;
-        cmat.clear();
         cmat.resize(nn * nn, 0.0);
         if diag_a {
             let dg = &mut self.w1;
@@ -306,19 +306,20 @@ impl LayerMode {
             // C = Lᵀ B L: `t = B L` and `C_i = Σ_{k ≥ i} L_ki t_k` row by row (axpy form over rows of
             // fixed length, the zeros above the diagonal of L included), then mirrored
             let t = &mut self.t;
-            t.clear();
             t.resize(nn * nn, 0.0);
             for i in 0..nn {
                 let ti = &mut t[i * nn..(i + 1) * nn];
-                for k in 0..nn {
-                    axpy(ti, bm[i * nn + k], &la[k * nn..(k + 1) * nn]);
-                }
+                accumulate_into(
+                    ti,
+                    (0..nn).map(|k| (bm[i * nn + k], &la[k * nn..(k + 1) * nn])),
+                );
             }
             for i in 0..nn {
                 let ci = &mut cmat[i * nn..(i + 1) * nn];
-                for k in i..nn {
-                    axpy(ci, la[k * nn + i], &t[k * nn..(k + 1) * nn]);
-                }
+                accumulate_into(
+                    ci,
+                    (i..nn).map(|k| (la[k * nn + i], &t[k * nn..(k + 1) * nn])),
+                );
             }
             for i in 0..nn {
                 for j in 0..i {
@@ -354,7 +355,6 @@ impl LayerMode {
         let n2 = 2 * nn;
         // with `Uc[k][j] = u_j[k]`: `Y = L Uc` and `X = L⁻ᵀ Uc` row by row (axpy form, vectorisable)
         let uc = &mut self.w1;
-        uc.clear();
         uc.resize(nn * nn, 0.0);
         for j in 0..nn {
             for k in 0..nn {
@@ -362,9 +362,7 @@ impl LayerMode {
             }
         }
         let (ym, xm) = (&mut self.cmat, &mut self.t);
-        ym.clear();
         ym.resize(nn * nn, 0.0);
-        xm.clear();
         xm.resize(nn * nn, 0.0);
         if diag_a {
             for i in 0..nn {
@@ -381,17 +379,20 @@ impl LayerMode {
         } else {
             for i in 0..nn {
                 let yi = &mut ym[i * nn..(i + 1) * nn];
-                for k in 0..=i {
-                    axpy(yi, la[i * nn + k], &uc[k * nn..(k + 1) * nn]);
-                }
+                accumulate_into(
+                    yi,
+                    (0..=i).map(|k| (la[i * nn + k], &uc[k * nn..(k + 1) * nn])),
+                );
             }
             for i in (0..nn).rev() {
                 let (head, tail) = xm.split_at_mut((i + 1) * nn);
                 let xi = &mut head[i * nn..];
                 xi.copy_from_slice(&uc[i * nn..(i + 1) * nn]);
-                for (k, xk) in tail.chunks_exact(nn).enumerate() {
-                    axpy(xi, -lt[i * nn + i + 1 + k], xk);
-                }
+                accumulate(
+                    xi,
+                    (tail.chunks_exact(nn).enumerate())
+                        .map(|(k, xk)| (-lt[i * nn + i + 1 + k], xk)),
+                );
                 let inv = 1.0 / lt[i * nn + i];
                 for v in xi.iter_mut() {
                     *v *= inv;
