@@ -3,7 +3,7 @@
 use crate::RtError;
 use crate::bvp::{BlockSweep, BoundarySystem};
 use crate::correction;
-use crate::dense::{Dim, dot, with_streams};
+use crate::dense::{ACC_MAX, Dim, dot, with_streams};
 use crate::homogeneous::{LayerMode, ModeGeometry, split_parity, transpose_parity};
 use crate::integrate::{LayerSource, Segment, segment_source};
 use crate::legendre::{AssocLegendreTable, LegendreTable};
@@ -366,16 +366,23 @@ impl Solver {
             let ds = if d < nn { d + nn } else { d - nn };
             let (gd, gs) = (&lm.gt[d * nn..(d + 1) * nn], &lm.gt[ds * nn..(ds + 1) * nn]);
             let (left, right) = out[d * n2..(d + 1) * n2].split_at_mut(nn);
-            if at_top {
-                left.copy_from_slice(gd);
-                for ((r, g), e) in right.iter_mut().zip(gs).zip(e_dl) {
+            // the products in a local array first (see `dense::accumulate`)
+            let mut buf = [0.0f64; ACC_MAX];
+            let (g, o, c, co) = if at_top {
+                (gs, right, gd, left)
+            } else {
+                (gd, left, gs, right)
+            };
+            co.copy_from_slice(c);
+            if nn <= ACC_MAX {
+                for ((b, g), e) in buf[..nn].iter_mut().zip(g).zip(e_dl) {
+                    *b = g * e;
+                }
+                o.copy_from_slice(&buf[..nn]);
+            } else {
+                for ((r, g), e) in o.iter_mut().zip(g).zip(e_dl) {
                     *r = g * e;
                 }
-            } else {
-                for ((l, g), e) in left.iter_mut().zip(gd).zip(e_dl) {
-                    *l = g * e;
-                }
-                right.copy_from_slice(gs);
             }
         }
         if lm.conservative {
@@ -709,9 +716,15 @@ impl Solver {
                             y[nn + i] = 0.5 * self.c[i] * (even - odd);
                         }
                         let (yp, ym) = y.split_at(nn);
-                        let (at, abt) = raw.split_at_mut(nn);
-                        at.fill(0.0);
-                        abt.fill(0.0);
+                        // the sums in a local array (registers), not in the Vec (see `accumulate`)
+                        let mut buf = [0.0f64; 2 * ACC_MAX];
+                        let acc = if n2 <= buf.len() {
+                            &mut buf[..n2]
+                        } else {
+                            raw.fill(0.0);
+                            &mut *raw
+                        };
+                        let (at, abt) = acc.split_at_mut(nn);
                         for i in 0..nn {
                             let (gu, gd) = (
                                 &lm.gt[i * nn..(i + 1) * nn],
@@ -721,6 +734,9 @@ impl Solver {
                                 at[j] += gu[j] * yp[i] + gd[j] * ym[i];
                                 abt[j] += gu[j] * ym[i] + gd[j] * yp[i];
                             }
+                        }
+                        if n2 <= buf.len() {
+                            raw.copy_from_slice(&buf[..n2]);
                         }
                     }
                     let lg = m + ne.max(no) * 2;
