@@ -219,19 +219,24 @@ impl LayerMode {
         // every entry is written below (no zeroing needed)
         la.resize(nn * nn, 0.0);
         bm.resize(nn * nn, 0.0);
-        for i in 0..nn {
+        // (rows as `chunks_exact`: their length is then the constant `nn` for the compiler)
+        let rows = la[..nn * nn]
+            .chunks_exact_mut(nn)
+            .zip(bm[..nn * nn].chunks_exact_mut(nn));
+        for (i, (ai, bi)) in rows.enumerate() {
             let (ye, yo) = (
                 &self.ya[2 * i * nh..2 * i * nh + ne],
                 &self.ya[(2 * i + 1) * nh..(2 * i + 1) * nh + no],
             );
-            let (ai, bi) = (&mut la[i * nn..(i + 1) * nn], &mut bm[i * nn..(i + 1) * nn]);
             accumulate_into(
                 ai,
-                (yo.iter().enumerate()).map(|(r, &y)| (y, &ltab[(nh + r) * nn..(nh + r + 1) * nn])),
+                yo.iter()
+                    .zip(ltab.chunks_exact(nn).skip(nh))
+                    .map(|(&y, r)| (y, r)),
             );
             accumulate_into(
                 bi,
-                (ye.iter().enumerate()).map(|(r, &y)| (y, &ltab[r * nn..(r + 1) * nn])),
+                ye.iter().zip(ltab.chunks_exact(nn)).map(|(&y, r)| (y, r)),
             );
             let si = geo.s[i];
             for j in 0..nn {
@@ -307,19 +312,18 @@ impl LayerMode {
             // fixed length, the zeros above the diagonal of L included), then mirrored
             let t = &mut self.t;
             t.resize(nn * nn, 0.0);
-            for i in 0..nn {
-                let ti = &mut t[i * nn..(i + 1) * nn];
-                accumulate_into(
-                    ti,
-                    (0..nn).map(|k| (bm[i * nn + k], &la[k * nn..(k + 1) * nn])),
-                );
+            let lrows = || la[..nn * nn].chunks_exact(nn);
+            for (ti, bi) in t[..nn * nn]
+                .chunks_exact_mut(nn)
+                .zip(bm[..nn * nn].chunks_exact(nn))
+            {
+                accumulate_into(ti, bi.iter().zip(lrows()).map(|(&b, r)| (b, r)));
             }
-            for i in 0..nn {
-                let ci = &mut cmat[i * nn..(i + 1) * nn];
-                accumulate_into(
-                    ci,
-                    (i..nn).map(|k| (la[k * nn + i], &t[k * nn..(k + 1) * nn])),
-                );
+            for (i, ci) in cmat[..nn * nn].chunks_exact_mut(nn).enumerate() {
+                let terms = (t[..nn * nn].chunks_exact(nn).zip(lrows()))
+                    .skip(i)
+                    .map(|(tk, lk)| (lk[i], tk));
+                accumulate_into(ci, terms);
             }
             for i in 0..nn {
                 for j in 0..i {
@@ -377,16 +381,17 @@ impl LayerMode {
                 }
             }
         } else {
-            for i in 0..nn {
-                let yi = &mut ym[i * nn..(i + 1) * nn];
-                accumulate_into(
-                    yi,
-                    (0..=i).map(|k| (la[i * nn + k], &uc[k * nn..(k + 1) * nn])),
-                );
+            let urows = || uc[..nn * nn].chunks_exact(nn);
+            for (i, (yi, li)) in ym[..nn * nn]
+                .chunks_exact_mut(nn)
+                .zip(la[..nn * nn].chunks_exact(nn))
+                .enumerate()
+            {
+                accumulate_into(yi, li[..=i].iter().zip(urows()).map(|(&l, u)| (l, u)));
             }
             for i in (0..nn).rev() {
                 let (head, tail) = xm.split_at_mut((i + 1) * nn);
-                let xi = &mut head[i * nn..];
+                let xi = &mut head[i * nn..][..nn];
                 xi.copy_from_slice(&uc[i * nn..(i + 1) * nn]);
                 accumulate(
                     xi,
