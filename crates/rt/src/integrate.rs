@@ -73,8 +73,34 @@ pub fn down(term: Term, a: f64, b: f64, s: f64, e: f64, nu: f64) -> f64 {
 /// exponentials loses at most `ε / (1 - e^{-0.1}) ≈ 10 ε` to cancellation.
 const EDR_DIFF_MIN: f64 = 0.1;
 
-/// [`edr`]`(x, y)` from precomputed `ex = e^{-x}`, `ey = e^{-y}`: no transcendental call unless
-/// `|y - x| ≤ EDR_DIFF_MIN`.
+/// `(1 - e^{-a}) / a` for `0 <= a <= EDR_DIFF_MIN` by its Taylor series `Σ (-a)^n / (n+1)!` to
+/// `n = 11` (omitted tail below `0.1^12 / 13! ≈ 2e-22`), in Horner form: no `expm1` call or
+/// division, to round-off.
+#[inline]
+pub fn one_minus_exp_over(a: f64) -> f64 {
+    const C: [f64; 12] = [
+        1.0,
+        -1.0 / 2.0,
+        1.0 / 6.0,
+        -1.0 / 24.0,
+        1.0 / 120.0,
+        -1.0 / 720.0,
+        1.0 / 5040.0,
+        -1.0 / 40320.0,
+        1.0 / 362880.0,
+        -1.0 / 3628800.0,
+        1.0 / 39916800.0,
+        -1.0 / 479001600.0,
+    ];
+    let mut v = C[11];
+    for c in C[..11].iter().rev() {
+        v = v * a + c;
+    }
+    v
+}
+
+/// [`edr`]`(x, y)` from precomputed `ex = e^{-x}`, `ey = e^{-y}`: no transcendental call (a short
+/// series when `|y - x| ≤ EDR_DIFF_MIN`, where the difference would cancel).
 #[inline]
 pub fn edr_pre(x: f64, y: f64, ex: f64, ey: f64) -> f64 {
     let d = y - x;
@@ -82,11 +108,7 @@ pub fn edr_pre(x: f64, y: f64, ex: f64, ey: f64) -> f64 {
         (ex - ey) / d
     } else {
         let (e_lo, ad) = if d >= 0.0 { (ex, d) } else { (ey, -d) };
-        if ad < 1e-9 {
-            e_lo * (1.0 - 0.5 * ad)
-        } else {
-            e_lo * (-(-ad).exp_m1()) / ad
-        }
+        e_lo * one_minus_exp_over(ad)
     }
 }
 
@@ -147,7 +169,7 @@ pub fn segment_source(src: &LayerSource, seg: &Segment, mu: f64) -> (f64, f64) {
             let om = if r > EDR_DIFF_MIN {
                 1.0 - er
             } else {
-                -(-r).exp_m1()
+                r * one_minus_exp_over(r)
             };
             let lin = if upward {
                 seg.t_from_top * om + nu * om - dl * er
@@ -190,6 +212,19 @@ mod tests {
         }
         acc * h / 3.0
     }
+    #[test]
+    fn series_matches_expm1() {
+        for i in 0..=1000 {
+            let a = EDR_DIFF_MIN * i as f64 / 1000.0;
+            let want = if a == 0.0 { 1.0 } else { -(-a).exp_m1() / a };
+            let got = one_minus_exp_over(a);
+            assert!(
+                (got - want).abs() <= 2.0 * f64::EPSILON * want,
+                "a={a}: {got} vs {want}"
+            );
+        }
+    }
+
     #[test]
     fn closed_forms_match_quadrature() {
         let (a, b, s, e) = (0.3, 1.7, 0.5, 1.4);
