@@ -7,7 +7,7 @@
 //! `(8/3 + 6) n³` flops, a third of the instructions of the general-purpose `nalgebra::SymmetricEigen`
 //! (which allocates and works through generic storage).
 
-use crate::dense::{Dim, avx2_dispatch, with_streams};
+use crate::dense::{Dim, avx2_dispatch, axpy, dot, with_streams};
 
 /// Reusable work space and result of [`SymEigen::decompose`].
 #[derive(Debug, Clone, Default)]
@@ -21,6 +21,9 @@ pub struct SymEigen {
     e: Vec<f64>,
     beta: Vec<f64>,
     p: Vec<f64>,
+    /// Zero-padded Householder vector and `w` of the current step.
+    vf: Vec<f64>,
+    wf: Vec<f64>,
 }
 
 /// The QL iteration did not converge (cannot happen for finite symmetric input).
@@ -77,12 +80,100 @@ impl SymEigen {
         with_streams!(n, |nd| self.decompose_sized(a, nd))
     }
 
+    avx2_dispatch! {
+        /// Decomposes the symmetric `n × n` matrices `a` (into `self`) and `b` (into `other`) with
+        /// the two reductions and QL iterations interleaved step by step, so that the latency-bound
+        /// chains of one (square roots and divisions of the rotations) overlap the other's; the
+        /// results are those of two [`decompose`](Self::decompose) calls, bit for bit.
+        pub fn decompose_pair / decompose_pair_avx2 => decompose_pair_impl(
+            &mut self,
+            other: &mut SymEigen,
+            a: &[f64],
+            b: &[f64],
+            n: usize,
+        ) -> Result<(), NoConvergence>
+    }
+
+    #[inline(always)]
+    fn decompose_pair_impl(
+        &mut self,
+        other: &mut SymEigen,
+        a: &[f64],
+        b: &[f64],
+        n: usize,
+    ) -> Result<(), NoConvergence> {
+        with_streams!(n, |nd| self.decompose_pair_sized(other, a, b, nd))
+    }
+
     #[inline(always)]
     fn decompose_sized<D: Dim>(&mut self, a: &[f64], nd: D) -> Result<(), NoConvergence> {
+        if !self.start(a, nd) {
+            return Ok(());
+        }
+        let n = nd.get();
+        for k in 0..n - 2 {
+            self.householder_step(k, nd);
+        }
+        self.tridiagonal_done(nd);
+        for k in (0..n - 2).rev() {
+            self.accumulate_step(k, nd);
+        }
+        self.transpose_q(nd);
+        let mut ql = Ql::new(self, nd);
+        while !ql.step(self, nd)? {}
+        self.finish(nd);
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn decompose_pair_sized<D: Dim>(
+        &mut self,
+        other: &mut SymEigen,
+        a: &[f64],
+        b: &[f64],
+        nd: D,
+    ) -> Result<(), NoConvergence> {
+        let n = nd.get();
+        if n <= 2 {
+            self.decompose_sized(a, nd)?;
+            return other.decompose_sized(b, nd);
+        }
+        self.start(a, nd);
+        other.start(b, nd);
+        for k in 0..n - 2 {
+            self.householder_step(k, nd);
+            other.householder_step(k, nd);
+        }
+        self.tridiagonal_done(nd);
+        other.tridiagonal_done(nd);
+        for k in (0..n - 2).rev() {
+            self.accumulate_step(k, nd);
+            other.accumulate_step(k, nd);
+        }
+        self.transpose_q(nd);
+        other.transpose_q(nd);
+        let (mut qa, mut qb) = (Ql::new(self, nd), Ql::new(other, nd));
+        let (mut done_a, mut done_b) = (false, false);
+        while !(done_a && done_b) {
+            if !done_a {
+                done_a = qa.step(self, nd)?;
+            }
+            if !done_b {
+                done_b = qb.step(other, nd)?;
+            }
+        }
+        self.finish(nd);
+        other.finish(nd);
+        Ok(())
+    }
+
+    /// Sets up the work space for `a`; false if the decomposition is already complete (`n ≤ 2`).
+    #[inline(always)]
+    fn start<D: Dim>(&mut self, a: &[f64], nd: D) -> bool {
         let n = nd.get();
         if n == 2 {
             self.decompose_2x2(a[0], a[1], a[3]);
-            return Ok(());
+            return false;
         }
         self.n = n;
         // reversed order (P A P): the reduction then starts from the last row, as EISPACK's tred2,
@@ -93,104 +184,111 @@ impl SymEigen {
         self.values.resize(n, 0.0);
         self.e.clear();
         self.e.resize(n, 0.0);
-        if n == 0 {
+        if n <= 1 {
             self.vectors.clear();
-            return Ok(());
+            self.vectors.resize(n, 1.0);
+            self.values.copy_from_slice(&a[..n]);
+            return false;
         }
-        self.tridiagonalise(nd);
-        self.tql2(nd)?;
-        for row in self.vectors.chunks_exact_mut(n) {
-            row.reverse();
-        }
-        Ok(())
-    }
-
-    #[inline(always)]
-    /// Householder reduction `A = Q T Qᵀ` on the full symmetric matrix in `v` (every inner loop runs
-    /// along a row): `values` the diagonal of `T`, `e[i] = T[i][i-1]`, `vectors = Qᵀ`.
-    fn tridiagonalise<D: Dim>(&mut self, nd: D) {
-        let n = nd.get();
-        let (a, d, e) = (&mut self.v, &mut self.values, &mut self.e);
         self.beta.clear();
         self.beta.resize(n, 0.0);
         self.p.clear();
         self.p.resize(n, 0.0);
-        let (beta, p) = (&mut self.beta, &mut self.p);
-        for k in 0..n.saturating_sub(2) {
-            let m = n - k - 1;
-            // x = A[k+1.., k] = A[k][k+1..] (symmetry); v overwrites it
-            let (head, a22) = a.split_at_mut((k + 1) * n);
-            let x = &mut head[k * n + k + 1..(k + 1) * n];
-            let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if norm == 0.0 {
-                e[k + 1] = 0.0;
-                beta[k] = 0.0;
-                continue;
-            }
-            let alpha = if x[0] > 0.0 { -norm } else { norm };
-            e[k + 1] = alpha;
-            x[0] -= alpha;
-            let vv: f64 = x.iter().map(|v| v * v).sum();
-            let b = 2.0 / vv;
-            beta[k] = b;
-            let v = &*x;
-            // p = β A22 v, w = p - (β pᵀv / 2) v, A22 -= v wᵀ + w vᵀ
-            let pm = &mut p[..m];
-            for i in 0..m {
-                let row = &a22[i * n + k + 1..i * n + n];
-                pm[i] = b * row.iter().zip(v).map(|(r, x)| r * x).sum::<f64>();
-            }
-            let kk = 0.5 * b * pm.iter().zip(v).map(|(p, x)| p * x).sum::<f64>();
-            for (pi, vi) in pm.iter_mut().zip(v) {
-                *pi -= kk * vi;
-            }
-            for i in 0..m {
-                let (vi, wi) = (v[i], pm[i]);
-                let row = &mut a22[i * n + k + 1..i * n + n];
-                for ((r, vj), wj) in row.iter_mut().zip(v).zip(pm.iter()) {
-                    *r -= vi * wj + wi * vj;
-                }
+        self.vf.clear();
+        self.vf.resize(n, 0.0);
+        self.wf.clear();
+        self.wf.resize(n, 0.0);
+        true
+    }
+
+    /// Step `k` of the Householder reduction `A = Q T Qᵀ` on the full symmetric matrix in `v`:
+    /// the reflector `H_k = I - β v vᵀ` that zeroes `A[k][k+2..]` (stored in the row `k` of `v`),
+    /// applied from both sides to the trailing rows, every loop along a whole row.
+    #[inline(always)]
+    fn householder_step<D: Dim>(&mut self, k: usize, nd: D) {
+        let n = nd.get();
+        let (a, e, beta) = (&mut self.v, &mut self.e, &mut self.beta);
+        // x = A[k+1.., k] = A[k][k+1..] (symmetry); v overwrites it
+        let (head, a22) = a.split_at_mut((k + 1) * n);
+        let x = &mut head[k * n + k + 1..(k + 1) * n];
+        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        self.vf[k] = 0.0;
+        if norm == 0.0 {
+            e[k + 1] = 0.0;
+            beta[k] = 0.0;
+            return;
+        }
+        let alpha = if x[0] > 0.0 { -norm } else { norm };
+        e[k + 1] = alpha;
+        x[0] -= alpha;
+        let vv: f64 = x.iter().map(|v| v * v).sum();
+        let b = 2.0 / vv;
+        beta[k] = b;
+        // v and w zero-padded to whole rows (columns ..=k), so that every loop below runs over rows
+        // of the fixed length n: the padded columns change by exactly zero
+        self.vf[k + 1..].copy_from_slice(x);
+        let (vf, wf) = (&self.vf[..n], &mut self.wf[..n]);
+        // p = β A22 v, w = p - (β pᵀv / 2) v, A22 -= v wᵀ + w vᵀ
+        for (i, row) in a22.chunks_exact(n).enumerate() {
+            wf[k + 1 + i] = b * dot(&row[..n], vf);
+        }
+        let kk = 0.5 * b * dot(wf, vf);
+        for (wi, vi) in wf[k + 1..].iter_mut().zip(&vf[k + 1..]) {
+            *wi -= kk * vi;
+        }
+        for (i, row) in a22.chunks_exact_mut(n).enumerate() {
+            let (vi, wi) = (vf[k + 1 + i], wf[k + 1 + i]);
+            for ((r, vj), wj) in row[..n].iter_mut().zip(vf).zip(wf.iter()) {
+                *r -= vi * wj + wi * vj;
             }
         }
+    }
+
+    /// After the reduction: `values` the diagonal of `T`, `e[i] = T[i][i-1]`, `vectors = I`.
+    #[inline(always)]
+    fn tridiagonal_done<D: Dim>(&mut self, nd: D) {
+        let n = nd.get();
+        let a = &self.v;
         for i in 0..n {
-            d[i] = a[i * n + i];
+            self.values[i] = a[i * n + i];
         }
-        if n >= 2 {
-            e[n - 1] = a[(n - 1) * n + n - 2];
-        }
-        e[0] = 0.0;
-        // Q = H_0 H_1 ... H_{n-3}, accumulated backward into `vectors` (then transposed)
+        self.e[n - 1] = a[(n - 1) * n + n - 2];
+        self.e[0] = 0.0;
         let q = &mut self.vectors;
         q.clear();
         q.resize(n * n, 0.0);
         for i in 0..n {
             q[i * n + i] = 1.0;
         }
-        for k in (0..n.saturating_sub(2)).rev() {
-            let b = beta[k];
-            if b == 0.0 {
-                continue;
-            }
-            let m = n - k - 1;
-            let v = &a[k * n + k + 1..(k + 1) * n];
-            // s = vᵀ Q_sub (rows and columns k+1..), then Q_sub -= β v sᵀ
-            let s = &mut p[..m];
-            s.fill(0.0);
-            for i in 0..m {
-                let row = &q[(k + 1 + i) * n + k + 1..(k + 2 + i) * n];
-                for (sj, r) in s.iter_mut().zip(row) {
-                    *sj += v[i] * r;
-                }
-            }
-            for i in 0..m {
-                let f = b * v[i];
-                let row = &mut q[(k + 1 + i) * n + k + 1..(k + 2 + i) * n];
-                for (r, sj) in row.iter_mut().zip(s.iter()) {
-                    *r -= f * sj;
-                }
-            }
+    }
+
+    /// `Q ← H_k Q` (`Q = H_0 H_1 ⋯ H_{n-3}` accumulated backward in `vectors`): `s = vᵀ Q_sub`,
+    /// `Q_sub -= β v sᵀ` on rows `k+1..`, over whole rows (their columns `..=k` are still those of
+    /// the identity, zero, and change by exactly zero).
+    #[inline(always)]
+    fn accumulate_step<D: Dim>(&mut self, k: usize, nd: D) {
+        let n = nd.get();
+        let b = self.beta[k];
+        if b == 0.0 {
+            return;
         }
-        // transpose in place: rows of `vectors` are the columns of Q
+        let v = &self.v[k * n + k + 1..(k + 1) * n];
+        let s = &mut self.p[..n];
+        s.fill(0.0);
+        let qs = &mut self.vectors[(k + 1) * n..];
+        for (vi, row) in v.iter().zip(qs.chunks_exact(n)) {
+            axpy(s, *vi, &row[..n]);
+        }
+        for (vi, row) in v.iter().zip(qs.chunks_exact_mut(n)) {
+            axpy(&mut row[..n], -b * vi, s);
+        }
+    }
+
+    /// Rows of `vectors` become the columns of `Q`.
+    #[inline(always)]
+    fn transpose_q<D: Dim>(&mut self, nd: D) {
+        let n = nd.get();
+        let q = &mut self.vectors;
         for i in 0..n {
             for j in i + 1..n {
                 q.swap(i * n + j, j * n + i);
@@ -198,85 +296,174 @@ impl SymEigen {
         }
     }
 
+    /// Undoes the reversal of [`start`](Self::start).
     #[inline(always)]
-    /// Implicit QL on the tridiagonal matrix; rotations applied to the rows of `vectors`.
-    fn tql2<D: Dim>(&mut self, nd: D) -> Result<(), NoConvergence> {
+    fn finish<D: Dim>(&mut self, nd: D) {
+        for row in self.vectors.chunks_exact_mut(nd.get()) {
+            row.reverse();
+        }
+    }
+}
+
+/// What the implicit QL iteration does next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum QlPhase {
+    /// Find the block `l..=m` of the next eigenvalue `l`.
+    Search,
+    /// Shift and start a QL sweep over `l..=m`.
+    Sweep,
+    /// Rotation `i` of the sweep.
+    Rotate,
+}
+
+/// State of the implicit-shift QL iteration (EISPACK `tql2`, as in JAMA) on the tridiagonal matrix
+/// in `values` and `e`, with the rotations applied to the rows of `vectors`; [`Ql::step`] does one
+/// rotation (or one shift), so that two iterations can be interleaved.
+#[derive(Debug, Clone, Copy)]
+struct Ql {
+    phase: QlPhase,
+    l: usize,
+    m: usize,
+    i: usize,
+    iter: usize,
+    f: f64,
+    tst1: f64,
+    c: f64,
+    c2: f64,
+    c3: f64,
+    s: f64,
+    s2: f64,
+    p: f64,
+    el1: f64,
+    dl1: f64,
+}
+
+impl Ql {
+    #[inline(always)]
+    fn new<D: Dim>(eig: &mut SymEigen, nd: D) -> Ql {
         let n = nd.get();
-        let (w, d, e) = (&mut self.vectors, &mut self.values, &mut self.e);
+        let e = &mut eig.e;
         for i in 1..n {
             e[i - 1] = e[i];
         }
         e[n - 1] = 0.0;
-        let mut f = 0.0;
-        let mut tst1: f64 = 0.0;
-        let eps = f64::EPSILON;
-        for l in 0..n {
-            tst1 = tst1.max(d[l].abs() + e[l].abs());
-            let mut m = l;
-            while m < n - 1 && e[m].abs() > eps * tst1 {
-                m += 1;
-            }
-            if m > l {
-                let mut iter = 0;
-                loop {
-                    iter += 1;
-                    if iter > MAX_ITER {
-                        return Err(NoConvergence);
-                    }
-                    let mut g = d[l];
-                    let mut p = (d[l + 1] - g) / (2.0 * e[l]);
-                    let mut r = (p * p + 1.0).sqrt();
-                    if p < 0.0 {
-                        r = -r;
-                    }
-                    d[l] = e[l] / (p + r);
-                    d[l + 1] = e[l] * (p + r);
-                    let dl1 = d[l + 1];
-                    let mut h = g - d[l];
-                    for di in &mut d[l + 2..n] {
-                        *di -= h;
-                    }
-                    f += h;
-                    p = d[m];
-                    let mut c = 1.0;
-                    let mut c2 = c;
-                    let mut c3 = c;
-                    let el1 = e[l + 1];
-                    let mut s = 0.0;
-                    let mut s2 = 0.0;
-                    for i in (l..m).rev() {
-                        c3 = c2;
-                        c2 = c;
-                        s2 = s;
-                        g = c * e[i];
-                        h = c * p;
-                        r = (p * p + e[i] * e[i]).sqrt();
-                        e[i + 1] = s * r;
-                        s = e[i] / r;
-                        c = p / r;
-                        p = c * d[i] - s * g;
-                        d[i + 1] = h + s * (c * g + s * d[i]);
-                        let (lo, hi) = w.split_at_mut((i + 1) * n);
-                        let wi = &mut lo[i * n..];
-                        let wi1 = &mut hi[..n];
-                        for (a, b) in wi.iter_mut().zip(wi1.iter_mut()) {
-                            let hb = *b;
-                            *b = s * *a + c * hb;
-                            *a = c * *a - s * hb;
-                        }
-                    }
-                    p = -s * s2 * c3 * el1 * e[l] / dl1;
-                    e[l] = s * p;
-                    d[l] = c * p;
-                    if e[l].abs() <= eps * tst1 {
-                        break;
-                    }
-                }
-            }
-            d[l] += f;
-            e[l] = 0.0;
+        Ql {
+            phase: QlPhase::Search,
+            l: 0,
+            m: 0,
+            i: 0,
+            iter: 0,
+            f: 0.0,
+            tst1: 0.0,
+            c: 1.0,
+            c2: 1.0,
+            c3: 1.0,
+            s: 0.0,
+            s2: 0.0,
+            p: 0.0,
+            el1: 0.0,
+            dl1: 0.0,
         }
-        Ok(())
+    }
+
+    /// One step; true when all eigenvalues have converged.
+    #[inline(always)]
+    fn step<D: Dim>(&mut self, eig: &mut SymEigen, nd: D) -> Result<bool, NoConvergence> {
+        let n = nd.get();
+        let (w, d, e) = (&mut eig.vectors, &mut eig.values, &mut eig.e);
+        let eps = f64::EPSILON;
+        let l = self.l;
+        match self.phase {
+            QlPhase::Search => {
+                self.tst1 = self.tst1.max(d[l].abs() + e[l].abs());
+                let mut m = l;
+                while m < n - 1 && e[m].abs() > eps * self.tst1 {
+                    m += 1;
+                }
+                if m > l {
+                    self.m = m;
+                    self.iter = 0;
+                    self.phase = QlPhase::Sweep;
+                    return Ok(false);
+                }
+                d[l] += self.f;
+                e[l] = 0.0;
+                self.l += 1;
+                Ok(self.l == n)
+            }
+            QlPhase::Sweep => {
+                self.iter += 1;
+                if self.iter > MAX_ITER {
+                    return Err(NoConvergence);
+                }
+                let m = self.m;
+                let g = d[l];
+                let p = (d[l + 1] - g) / (2.0 * e[l]);
+                let mut r = (p * p + 1.0).sqrt();
+                if p < 0.0 {
+                    r = -r;
+                }
+                d[l] = e[l] / (p + r);
+                d[l + 1] = e[l] * (p + r);
+                self.dl1 = d[l + 1];
+                let h = g - d[l];
+                for di in &mut d[l + 2..n] {
+                    *di -= h;
+                }
+                self.f += h;
+                self.p = d[m];
+                self.c = 1.0;
+                self.c2 = 1.0;
+                self.c3 = 1.0;
+                self.el1 = e[l + 1];
+                self.s = 0.0;
+                self.s2 = 0.0;
+                self.i = m;
+                self.phase = QlPhase::Rotate;
+                Ok(false)
+            }
+            QlPhase::Rotate => {
+                self.i -= 1;
+                let i = self.i;
+                let (c, s, p) = (self.c, self.s, self.p);
+                self.c3 = self.c2;
+                self.c2 = c;
+                self.s2 = s;
+                let g = c * e[i];
+                let h = c * p;
+                let r = (p * p + e[i] * e[i]).sqrt();
+                e[i + 1] = s * r;
+                let s = e[i] / r;
+                let c = p / r;
+                self.p = c * d[i] - s * g;
+                d[i + 1] = h + s * (c * g + s * d[i]);
+                (self.c, self.s) = (c, s);
+                let (lo, hi) = w.split_at_mut((i + 1) * n);
+                let wi = &mut lo[i * n..];
+                let wi1 = &mut hi[..n];
+                for (a, b) in wi.iter_mut().zip(wi1.iter_mut()) {
+                    let hb = *b;
+                    *b = s * *a + c * hb;
+                    *a = c * *a - s * hb;
+                }
+                if i > l {
+                    return Ok(false);
+                }
+                // end of the sweep
+                let p = -s * self.s2 * self.c3 * self.el1 * e[l] / self.dl1;
+                e[l] = s * p;
+                d[l] = c * p;
+                if e[l].abs() <= eps * self.tst1 {
+                    d[l] += self.f;
+                    e[l] = 0.0;
+                    self.l += 1;
+                    self.phase = QlPhase::Search;
+                    return Ok(self.l == n);
+                }
+                self.phase = QlPhase::Sweep;
+                Ok(false)
+            }
+        }
     }
 }
 
