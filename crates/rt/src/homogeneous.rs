@@ -160,8 +160,86 @@ impl LayerMode {
         chi_s: &[f64],
         umu0: f64,
     ) -> Result<f64, RtError> {
-        with_streams!(geo.nn, |nd| self
-            .homogeneous_sized(geo, ssa_s, chi_s, umu0, nd))
+        with_streams!(geo.nn, |nd| {
+            self.homogeneous_sized(geo, ssa_s, chi_s, nd)?;
+            self.decompose(geo)?;
+            self.solutions_sized(geo, ssa_s, umu0, nd)
+        })
+    }
+
+    avx2_dispatch! {
+        /// The first part of [`homogeneous`](Self::homogeneous): forms the symmetric eigenproblem
+        /// `Lᵀ B L` and leaves its decomposition to [`decompose_pair`](Self::decompose_pair) (two
+        /// layers at once) or [`decompose`](Self::decompose), and the solutions to
+        /// [`solutions`](Self::solutions).
+        pub fn eigenproblem / eigenproblem_avx2 => eigenproblem_impl(
+            &mut self,
+            geo: &ModeGeometry,
+            ssa_s: f64,
+            chi_s: &[f64],
+        ) -> Result<(), RtError>
+    }
+
+    #[inline(always)]
+    fn eigenproblem_impl(
+        &mut self,
+        geo: &ModeGeometry,
+        ssa_s: f64,
+        chi_s: &[f64],
+    ) -> Result<(), RtError> {
+        with_streams!(geo.nn, |nd| self.homogeneous_sized(geo, ssa_s, chi_s, nd))
+    }
+
+    /// Decomposes the eigenproblem of [`eigenproblem`](Self::eigenproblem).
+    pub fn decompose(&mut self, geo: &ModeGeometry) -> Result<(), RtError> {
+        let (nn, m) = (geo.nn, geo.m);
+        let [ne, no] = self.nterms;
+        if ne + no == 0 {
+            self.eig.set_diagonal(&self.cmat, nn);
+            return Ok(());
+        }
+        self.eig
+            .decompose(&self.cmat, nn)
+            .map_err(|_| numerical(format!("mode {m}: eigen-solver did not converge")))
+    }
+
+    /// [`decompose`](Self::decompose) for two layers, with the two eigen-solutions interleaved
+    /// ([`SymEigen::decompose_pair`], the same results): their serial chains of square roots and
+    /// divisions overlap.
+    pub fn decompose_pair(
+        &mut self,
+        other: &mut LayerMode,
+        geo: &ModeGeometry,
+    ) -> Result<(), RtError> {
+        let (nn, m) = (geo.nn, geo.m);
+        if self.nterms == [0, 0] || other.nterms == [0, 0] {
+            self.decompose(geo)?;
+            return other.decompose(geo);
+        }
+        self.eig
+            .decompose_pair(&mut other.eig, &self.cmat, &other.cmat, nn)
+            .map_err(|_| numerical(format!("mode {m}: eigen-solver did not converge")))
+    }
+
+    avx2_dispatch! {
+        /// The last part of [`homogeneous`](Self::homogeneous), after [`eigenproblem`](Self::eigenproblem)
+        /// and [`decompose`](Self::decompose): the solutions; returns the smallest `|1 - k μ0|`.
+        pub fn solutions / solutions_avx2 => solutions_impl(
+            &mut self,
+            geo: &ModeGeometry,
+            ssa_s: f64,
+            umu0: f64,
+        ) -> Result<f64, RtError>
+    }
+
+    #[inline(always)]
+    fn solutions_impl(
+        &mut self,
+        geo: &ModeGeometry,
+        ssa_s: f64,
+        umu0: f64,
+    ) -> Result<f64, RtError> {
+        with_streams!(geo.nn, |nd| self.solutions_sized(geo, ssa_s, umu0, nd))
     }
 
     #[inline(always)]
@@ -170,9 +248,8 @@ impl LayerMode {
         geo: &ModeGeometry,
         ssa_s: f64,
         chi_s: &[f64],
-        umu0: f64,
         nd: D,
-    ) -> Result<f64, RtError> {
+    ) -> Result<(), RtError> {
         let (nn, nstr, m, nh) = (nd.get(), geo.nstr, geo.m, geo.nh);
         debug_assert_eq!(nn, geo.nn);
         self.gl.clear();
@@ -306,13 +383,20 @@ impl LayerMode {
                 }
             }
         }
-        if ne + no == 0 {
-            self.eig.set_diagonal(cmat, nn);
-        } else {
-            self.eig
-                .decompose(cmat, nn)
-                .map_err(|_| numerical(format!("mode {m}: eigen-solver did not converge")))?;
-        }
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn solutions_sized<D: Dim>(
+        &mut self,
+        geo: &ModeGeometry,
+        ssa_s: f64,
+        umu0: f64,
+        nd: D,
+    ) -> Result<f64, RtError> {
+        let (nn, m) = (nd.get(), geo.m);
+        let (la, lt) = (&self.la, &self.lt);
+        let diag_a = self.nterms[1] == 0;
         let (k2, u) = (&self.eig.values, &self.eig.vectors);
         self.k.clear();
         self.k.extend(k2.iter().map(|&v| v.max(0.0).sqrt()));

@@ -199,9 +199,20 @@ impl Solver {
                     lam0_par: &self.lam0_par,
                     lam_par_t: &self.lam_par_t,
                 };
+                for (lm, sl) in self.modes[..nl].iter_mut().zip(&self.layers) {
+                    lm.eigenproblem(&geo, sl.ssa_s, &sl.chi_s)?;
+                }
+                // the eigen-solutions of consecutive layers in pairs (interleaved, same results)
+                for pair in self.modes[..nl].chunks_mut(2) {
+                    match pair {
+                        [a, b] => a.decompose_pair(b, &geo)?,
+                        [a] => a.decompose(&geo)?,
+                        _ => {}
+                    }
+                }
                 for lc in 0..nl {
                     let sl = &self.layers[lc];
-                    let res = self.modes[lc].homogeneous(&geo, sl.ssa_s, &sl.chi_s, umu0e)?;
+                    let res = self.modes[lc].solutions(&geo, sl.ssa_s, umu0e)?;
                     let scatters = sl.ssa_s > 0.0;
                     if p.fbeam > 0.0 && scatters && res < RESONANCE_TOL && attempt < 3 {
                         attempt += 1;

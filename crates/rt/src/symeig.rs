@@ -221,8 +221,8 @@ impl SymEigen {
         let alpha = if x[0] > 0.0 { -norm } else { norm };
         e[k + 1] = alpha;
         x[0] -= alpha;
-        let vv: f64 = x.iter().map(|v| v * v).sum();
-        let b = 2.0 / vv;
+        // vᵀv = ‖x‖² - 2 α x_0 + α² = 2 (‖x‖² + ‖x‖ |x_0|) (α = -sign(x_0) ‖x‖), without a second sum
+        let b = 1.0 / (norm * (norm + (x[0] + alpha).abs()));
         beta[k] = b;
         // v and w zero-padded to whole rows (columns ..=k), so that every loop below runs over rows
         // of the fixed length n: the padded columns change by exactly zero
@@ -435,7 +435,9 @@ impl Ql {
                 e[i + 1] = s * r;
                 let s = e[i] / r;
                 let c = p / r;
-                self.p = c * d[i] - s * g;
+                // c d_i - s g with the division last: the chain from p to the next p holds one
+                // square root and one division
+                self.p = (p * d[i] - e[i] * g) / r;
                 d[i + 1] = h + s * (c * g + s * d[i]);
                 (self.c, self.s) = (c, s);
                 let (lo, hi) = w.split_at_mut((i + 1) * n);
