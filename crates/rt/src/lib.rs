@@ -17,7 +17,8 @@
 //!    `G e^{∓kτ}` from the half-size product `(α-β)(α+β)` of the DISORT eigenproblem, made
 //!    *symmetric* (Cholesky-reduced `Lᵀ B L`, see [`homogeneous`]) and solved by Householder
 //!    tridiagonalisation + implicit QL on flat, reused buffers ([`symeig`]; `2 × 2` by one Jacobi
-//!    rotation); the beam particular solution `Z e^{-τ/μ0}` from the same factors in `O(nn²)` (no
+//!    rotation), the two eigenproblems of consecutive layers interleaved so that their serial
+//!    chains of square roots and divisions overlap ([`symeig::SymEigen::decompose_pair`]); the beam particular solution `Z e^{-τ/μ0}` from the same factors in `O(nn²)` (no
 //!    `nstr × nstr` LU). The Legendre sums of the eigenproblem, of the beam source and of the
 //!    user-angle source share one parity-split table per mode and stop at the last scattering
 //!    moment; where no odd moment scatters (Rayleigh or isotropic layers in mode 0) `A` is diagonal

@@ -1,11 +1,35 @@
 //! Eigen-decomposition of a small dense real symmetric matrix: Householder reduction to tridiagonal
-//! form (Golub & Van Loan, Algorithm 8.3.1, on the full matrix so that every inner loop runs along a
-//! row) and the implicit-shift QL iteration (EISPACK `tql2`, as in JAMA), on flat row-major buffers
-//! that the caller keeps between calls, so the solver's hot path does not allocate.
+//! form (Golub & Van Loan, Algorithm 8.3.1, on the full matrix and over whole rows of the fixed
+//! length `n`, so that every inner loop runs along a row and unrolls) and the implicit-shift QL
+//! iteration with the rotations applied to the accumulated `Q` (EISPACK `tql2`, as in JAMA), on
+//! flat row-major buffers that the caller keeps between calls, so the solver's hot path does not
+//! allocate. [`SymEigen::decompose_pair`] decomposes two matrices at once (the solver's two layers
+//! of a mode), interleaving the two reductions and the two QL iterations step by step with the
+//! same operations, so the results are those of two single calls bit for bit.
 //!
-//! For the `nstr/2 ≤ 32` matrices of the discrete-ordinate eigenproblem this costs about
-//! `(8/3 + 6) n³` flops, a third of the instructions of the general-purpose `nalgebra::SymmetricEigen`
-//! (which allocates and works through generic storage).
+//! # Why this form (measured)
+//!
+//! The cost is latency, not arithmetic. For the `nstr/2 = 16` matrices of 32 streams one
+//! decomposition takes ≈ 7.6 µs (`examples/symeig_loop`), of which the QL sweeps are ≈ 60 %: they
+//! never split on the solver's graded matrices (every sweep runs from the last row to `l`, ≈ 260
+//! rotations for `n = 16`), and each rotation waits for a square root and a division of the one
+//! before. The rotations of the vectors run beside that chain and cost little time. Hence:
+//!
+//! * **Pairs**: two independent chains overlap; per decomposition 483 → 318 ns (`n = 4`),
+//!   2.7 → 1.8 µs (`n = 8`), 7.6 → 5.7–7.2 µs (`n = 16`; the vector work of two problems
+//!   fills the core). In the solver (`examples/rt_loop`, aerosol case, fluxes + nadir) this is
+//!   13 % of the solve at 8 streams and 9 % at 32.
+//! * **Eigenvalues first, vectors by inverse iteration** (root-free Pal–Walker–Kahan QL or `tql1`,
+//!   LAPACK `dstein` on the tridiagonal with pivoted LU, back-transformation by the stored
+//!   reflectors) was implemented and measured *slower*: at `n = 16` 96k instructions and 15.3 µs
+//!   per decomposition against 79k and 7.9 µs (32-stream solve 63 against 49 µs). The eigenvalue-only
+//!   QL has the same serial chain as `tql2`, so nothing is saved there, and inverse iteration adds a
+//!   divided LU per vector plus Gram–Schmidt: the graded matrices (`k²` from ≈ 1 to
+//!   `1/μ_min² ≈ 4·10⁴`) put 13 of 16 eigenvalues within `10⁻³ ‖T‖` of each other, so the vectors
+//!   must be reorthogonalised in one large cluster (their gaps, ≈ `10⁻⁶ ‖T‖`, leave inverse
+//!   iteration alone at `10⁻¹⁰` orthogonality).
+//! * Throughput changes (whole fixed-length rows, `vᵀv` from the norm, the next QL `p` with the
+//!   division last) cut instructions by ≈ 10 % at `n = 16` and wall time by ≈ 3 %.
 
 use crate::dense::{Dim, avx2_dispatch, axpy, dot, with_streams};
 
@@ -535,6 +559,93 @@ mod tests {
                 }
             }
             check(&a, n);
+        }
+    }
+
+    /// `Q diag(lambda) Qᵀ` with `Q` a product of two Householder reflectors of pseudo-random vectors.
+    fn with_spectrum(lambda: &[f64], seed: u64) -> Vec<f64> {
+        let n = lambda.len();
+        let mut st = seed;
+        let mut rnd = || {
+            st = st
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((st >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let mut q = vec![0.0; n * n];
+        for i in 0..n {
+            q[i * n + i] = 1.0;
+        }
+        for _ in 0..2 {
+            let v: Vec<f64> = (0..n).map(|_| rnd()).collect();
+            let vv: f64 = v.iter().map(|x| x * x).sum();
+            for row in q.chunks_exact_mut(n) {
+                let t = 2.0 * row.iter().zip(&v).map(|(a, b)| a * b).sum::<f64>() / vv;
+                row.iter_mut().zip(&v).for_each(|(a, b)| *a -= t * b);
+            }
+        }
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] = (0..n)
+                    .map(|k| q[i * n + k] * lambda[k] * q[j * n + k])
+                    .sum();
+            }
+        }
+        for i in 0..n {
+            for j in 0..i {
+                a[i * n + j] = a[j * n + i];
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn clustered_degenerate_graded_and_singular_spectra() {
+        for n in [3usize, 4, 8, 16, 32] {
+            // a degenerate triple and a tight cluster
+            let mut l: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+            l[1] = l[0];
+            l[2] = l[0] * (1.0 + 1e-13);
+            check(&with_spectrum(&l, 11 + n as u64), n);
+            // graded like 1/μ² of the double-Gauss nodes (ω → 0), with a zero eigenvalue (ω = 1)
+            let mut g: Vec<f64> = (0..n)
+                .map(|i| {
+                    let mu = (i as f64 + 0.5) / n as f64;
+                    1.0 / (mu * mu)
+                })
+                .collect();
+            check(&with_spectrum(&g, 5), n);
+            g[n - 1] = 0.0;
+            check(&with_spectrum(&g, 7), n);
+            // diagonal input of graded size (no rotation needed)
+            let mut d = vec![0.0; n * n];
+            for i in 0..n {
+                d[i * n + i] = g[i];
+            }
+            check(&d, n);
+        }
+    }
+
+    #[test]
+    fn pairs_equal_single_decompositions() {
+        for n in [1usize, 2, 3, 4, 8, 16, 32] {
+            let a: Vec<f64> = with_spectrum(&(0..n).map(|i| (i * i) as f64).collect::<Vec<_>>(), 3);
+            let b: Vec<f64> = with_spectrum(
+                &(0..n).map(|i| 1.0 / (1.0 + i as f64)).collect::<Vec<_>>(),
+                9,
+            );
+            let (mut p, mut q, mut s) = (
+                SymEigen::default(),
+                SymEigen::default(),
+                SymEigen::default(),
+            );
+            p.decompose_pair(&mut q, &a, &b, n).unwrap();
+            for (pair, m) in [(&p, &a), (&q, &b)] {
+                s.decompose(m, n).unwrap();
+                assert_eq!(pair.values, s.values, "n={n}");
+                assert_eq!(pair.vectors, s.vectors, "n={n}");
+            }
         }
     }
 
