@@ -1,6 +1,6 @@
 //! Eigen-decomposition of a small dense real symmetric matrix: Householder reduction to tridiagonal
-//! form (Golub & Van Loan, Algorithm 8.3.1, on the full matrix and over whole rows of the fixed
-//! length `n`, so that every inner loop runs along a row and unrolls) and the implicit-shift QL
+//! form (Golub & Van Loan, Algorithm 8.3.1, on the full matrix so that every inner loop runs along
+//! a row, from a column that is a multiple of 4 so that the loops run over whole 4-element groups) and the implicit-shift QL
 //! iteration with the rotations applied to the accumulated `Q` (EISPACK `tql2`, as in JAMA), on
 //! flat row-major buffers that the caller keeps between calls, so the solver's hot path does not
 //! allocate. [`SymEigen::decompose_pair`] decomposes two matrices at once (the solver's two layers
@@ -227,7 +227,7 @@ impl SymEigen {
 
     /// Step `k` of the Householder reduction `A = Q T Qᵀ` on the full symmetric matrix in `v`:
     /// the reflector `H_k = I - β v vᵀ` that zeroes `A[k][k+2..]` (stored in the row `k` of `v`),
-    /// applied from both sides to the trailing rows, every loop along a whole row.
+    /// applied from both sides to the trailing rows, every loop along a row.
     #[inline(always)]
     fn householder_step<D: Dim>(&mut self, k: usize, nd: D) {
         let n = nd.get();
@@ -248,21 +248,24 @@ impl SymEigen {
         // vᵀv = ‖x‖² - 2 α x_0 + α² = 2 (‖x‖² + ‖x‖ |x_0|) (α = -sign(x_0) ‖x‖), without a second sum
         let b = 1.0 / (norm * (norm + (x[0] + alpha).abs()));
         beta[k] = b;
-        // v and w zero-padded to whole rows (columns ..=k), so that every loop below runs over rows
-        // of the fixed length n: the padded columns change by exactly zero
+        // v and w zero-padded to the columns `c0..` with `c0` the multiple of 4 at or below `k + 1`, so
+        // that the loops below run over whole 4-element groups: the padded columns change by exactly
+        // zero
         self.vf[k + 1..].copy_from_slice(x);
-        let (vf, wf) = (&self.vf[..n], &mut self.wf[..n]);
+        let c0 = (k + 1) & !3;
+        let (vf, wf) = (&self.vf[c0..n], &mut self.wf[c0..n]);
+        let o = k + 1 - c0;
         // p = β A22 v, w = p - (β pᵀv / 2) v, A22 -= v wᵀ + w vᵀ
         for (i, row) in a22.chunks_exact(n).enumerate() {
-            wf[k + 1 + i] = b * dot(&row[..n], vf);
+            wf[o + i] = b * dot(&row[c0..n], vf);
         }
         let kk = 0.5 * b * dot(wf, vf);
-        for (wi, vi) in wf[k + 1..].iter_mut().zip(&vf[k + 1..]) {
+        for (wi, vi) in wf[o..].iter_mut().zip(&vf[o..]) {
             *wi -= kk * vi;
         }
         for (i, row) in a22.chunks_exact_mut(n).enumerate() {
-            let (vi, wi) = (vf[k + 1 + i], wf[k + 1 + i]);
-            for ((r, vj), wj) in row[..n].iter_mut().zip(vf).zip(wf.iter()) {
+            let (vi, wi) = (vf[o + i], wf[o + i]);
+            for ((r, vj), wj) in row[c0..n].iter_mut().zip(vf).zip(wf.iter()) {
                 *r -= vi * wj + wi * vj;
             }
         }
@@ -287,8 +290,8 @@ impl SymEigen {
     }
 
     /// `Q ← H_k Q` (`Q = H_0 H_1 ⋯ H_{n-3}` accumulated backward in `vectors`): `s = vᵀ Q_sub`,
-    /// `Q_sub -= β v sᵀ` on rows `k+1..`, over whole rows (their columns `..=k` are still those of
-    /// the identity, zero, and change by exactly zero).
+    /// `Q_sub -= β v sᵀ` on rows `k+1..` from the column `c0 ≤ k + 1`, a multiple of 4 (the columns
+    /// `..=k` of these rows are still those of the identity, zero, and change by exactly zero).
     #[inline(always)]
     fn accumulate_step<D: Dim>(&mut self, k: usize, nd: D) {
         let n = nd.get();
@@ -297,14 +300,15 @@ impl SymEigen {
             return;
         }
         let v = &self.v[k * n + k + 1..(k + 1) * n];
-        let s = &mut self.p[..n];
+        let c0 = (k + 1) & !3;
+        let s = &mut self.p[c0..n];
         s.fill(0.0);
         let qs = &mut self.vectors[(k + 1) * n..];
         for (vi, row) in v.iter().zip(qs.chunks_exact(n)) {
-            axpy(s, *vi, &row[..n]);
+            axpy(s, *vi, &row[c0..n]);
         }
         for (vi, row) in v.iter().zip(qs.chunks_exact_mut(n)) {
-            axpy(&mut row[..n], -b * vi, s);
+            axpy(&mut row[c0..n], -b * vi, s);
         }
     }
 
