@@ -10,15 +10,15 @@
 //! # Why this form (measured)
 //!
 //! The cost is latency, not arithmetic. For the `nstr/2 = 16` matrices of 32 streams one
-//! decomposition takes ≈ 7.6 µs (`examples/symeig_loop`), of which the QL sweeps are ≈ 60 %: they
-//! never split on the solver's graded matrices (every sweep runs from the last row to `l`, ≈ 260
-//! rotations for `n = 16`), and each rotation waits for a square root and a division of the one
-//! before. The rotations of the vectors run beside that chain and cost little time. Hence:
+//! decomposition took ≈ 7.6 µs (`examples/symeig_loop`, minimum wall time), of which the QL sweeps
+//! were ≈ 60 %: they never split on the solver's graded matrices (every sweep runs from the last
+//! row up to `l`, ≈ 260 rotations for `n = 16`), and each rotation waits for a square root and a
+//! division of the one before. The rotations of the vectors run beside that chain and cost little
+//! time. Hence:
 //!
-//! * **Pairs**: two independent chains overlap; per decomposition 483 → 318 ns (`n = 4`),
-//!   2.7 → 1.8 µs (`n = 8`), 7.6 → 5.7–7.2 µs (`n = 16`; the vector work of two problems
-//!   fills the core). In the solver (`examples/rt_loop`, aerosol case, fluxes + nadir) this is
-//!   13 % of the solve at 8 streams and 9 % at 32.
+//! * **Pairs**: two independent chains overlap. Minimum wall time per decomposition, alone → in
+//!   pairs: `n = 4` 472 → 299 ns, `n = 8` 1.69 → 1.17 µs, `n = 16` 6.5 → 4.8 µs (the
+//!   reductions are throughput-bound and gain nothing; the QL sweeps ≈ 40 %).
 //! * **Eigenvalues first, vectors by inverse iteration** (root-free Pal–Walker–Kahan QL or `tql1`,
 //!   LAPACK `dstein` on the tridiagonal with pivoted LU, back-transformation by the stored
 //!   reflectors) was implemented and measured *slower*: at `n = 16` 96k instructions and 15.3 µs
@@ -28,8 +28,10 @@
 //!   `1/μ_min² ≈ 4·10⁴`) put 13 of 16 eigenvalues within `10⁻³ ‖T‖` of each other, so the vectors
 //!   must be reorthogonalised in one large cluster (their gaps, ≈ `10⁻⁶ ‖T‖`, leave inverse
 //!   iteration alone at `10⁻¹⁰` orthogonality).
-//! * Throughput changes (whole fixed-length rows, `vᵀv` from the norm, the next QL `p` with the
-//!   division last) cut instructions by ≈ 10 % at `n = 16` and wall time by ≈ 3 %.
+//! * Throughput: the reduction and the accumulation of `Q` start each row at the multiple of 4 at
+//!   or below the first non-zero column (7.1 → 6.5 µs alone, 5.6 → 4.8 µs in pairs at `n = 16`);
+//!   `vᵀv` of the reflector from its norm and the next QL `p` with the division last (one square
+//!   root and one division on the chain) gave ≈ 3 %.
 
 use crate::dense::{Dim, avx2_dispatch, axpy, dot, with_streams};
 
