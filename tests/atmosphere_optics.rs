@@ -160,14 +160,14 @@ fn gas_band_model_vs_6s_vertical() {
             "{name}: 10-nm mean |T_ours - T_6S| = {:.4}",
             sum / centers.len() as f64
         );
-        assert!(sum / (centers.len() as f64) < 0.01, "{name}");
+        assert!(sum / (centers.len() as f64) < 0.0025, "{name}");
     }
     println!("worst 10-nm |dT| = {worst:.4}");
-    // 10-nm mean |dT| 0.002-0.007; worst 0.065: deep H2O bands (curve of growth not fully Malkmus-shaped) and
+    // 10-nm mean |dT| 0.0016-0.0017; worst 0.016 (deep H2O bands, curve of growth not fully Malkmus-shaped;
     // 2290 nm, where CH4 and H2O overlap and 6S multiplies band means while we correlate the gases sample by
-    // sample. These vertical paths are part of the training set of luts/scripts/fit_gas_malkmus_intervals.py
+    // sample). These vertical paths are part of the training set of luts/scripts/fit_gas_malkmus_intervals.py
     // (the held-out test is tests/atmosphere_vs_6s.rs).
-    assert!(worst < 0.07, "{worst}");
+    assert!(worst < 0.02, "{worst}");
 }
 
 /// The aerosol phase function used by the solver (Legendre series of the 6S model, 1000 moments) against

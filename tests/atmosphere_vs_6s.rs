@@ -377,7 +377,8 @@ fn embedded_atmosphere_vs_6s() {
                     st[14].add(rel(w(&spec.tau_aerosol), r[c("tau_aerosol_total")]), at);
                 }
                 st[15].add(w(&spec.t_gas_down) - r[c("Tg_all_down_1")], at);
-                st[16].add(our_tg2 - tg2, at);
+                // against 6S at λ (tg2, the selection criterion, is the minimum over λ and its 10-nm neighbours)
+                st[16].add(our_tg2 - tg2_here, at);
                 // TSIS as the model uses it on a 1-nm grid (1-nm bin at λ, 12 Aug), against 6S's E0
                 let tsis = toa_irradiance_w_m2_um(&[l], 1.0, Some(224))[0];
                 st[20].add(rel(tsis, r[ce0]), at);
@@ -415,38 +416,39 @@ fn embedded_atmosphere_vs_6s() {
     );
     // Issue 4 targets, each 6S number against chimes on the interval it stands for (`sixs_grid`). Asserted at
     // the target where it is met, else at the measured level so a regression fails; NOT MET items are stated.
-    // White panel, 6S Tg > 0.97 (±10 nm): target 2 % / 4 % — p95 0.9 % / 0.9 %, max 2.04 % / 2.07 % (1060 nm:
+    // White panel, 6S Tg > 0.97 (±10 nm): target 2 % / 4 % — p95 1.0 % / 1.0 %, max 2.04 % / 2.07 % (1060 nm:
     // chimes' O2–O2 collision-induced band, two-way T 0.980, is not in 6S; the 2 % max is NOT MET by 0.04 pt).
     assert!(
-        st[21].p95() < 0.01 && st[21].max < 0.021,
+        st[21].p95() < 0.011 && st[21].max < 0.021,
         "white, AOT <= 0.4: p95 {} max {}",
         st[21].p95(),
         st[21].max
     );
     assert!(
-        st[23].p95() < 0.01 && st[23].max < 0.04,
+        st[23].p95() < 0.011 && st[23].max < 0.04,
         "white, AOT 0.8: p95 {} max {}",
         st[23].p95(),
         st[23].max
     );
-    // Black panel (path-radiance dominated): AOT 0.8 p95 2.4 % (target 4 %, met); AOT <= 0.4 p95 3.1 %
-    // (target 2 %, NOT MET against raw 6S: its AOT → 0 jump, 1.3 % with it removed, below).
+    // Black panel (path-radiance dominated): AOT 0.8 p95 2.5 % (target 4 %, met); AOT <= 0.4 p95 3.1 %
+    // (target 2 %, NOT MET against raw 6S: its AOT → 0 jump, 1.4 % with it removed, below).
     assert!(
-        st[22].p95() < 0.032 && st[24].p95() < 0.025,
+        st[22].p95() < 0.032 && st[24].p95() < 0.026,
         "black: {} {}",
         st[22].p95(),
         st[24].p95()
     );
-    // 6S Tg > 0.9 (±10 nm): white p95 1.5 %, black p95 2.5 %.
+    // 6S Tg > 0.9 (±10 nm): white p95 1.2 %, black p95 2.5 %; two-way gas T max 0.021 (630 nm, SAS: O2 γ band
+    // and chimes' O2–O2 band, which 6S lacks), one-way 0.020.
     assert!(
-        st[0].p95() < 0.016 && st[1].p95() < 0.026,
+        st[0].p95() < 0.013 && st[1].p95() < 0.026 && st[15].max < 0.021 && st[16].max < 0.022,
         "Tg > 0.9: {} {}",
         st[0].p95(),
         st[1].p95()
     );
     // Spherical albedo and transmittances within 0.01 (target met at every row): scattering-only spherical
     // albedo max 0.0014, T↓ max 0.0029, T↑ max 0.0007. Our gas-inclusive s (the exported `spherical_albedo`)
-    // differs from 6S's scattering-only S by up to 0.013 (on 6S's intervals; O2–O2, H2O lines), reported above.
+    // differs from 6S's scattering-only S by up to 0.0125 (on 6S's intervals; O2–O2, H2O lines), reported above.
     for (k, max) in [(6, 0.002), (7, 0.004), (9, 0.001)] {
         assert!(
             st[k].p95() < 0.003 && st[k].max < max,
@@ -457,17 +459,17 @@ fn embedded_atmosphere_vs_6s() {
         );
     }
     assert!(st[13].max < 0.03 && st[14].max < 0.001, "optical depths");
-    // Path radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹: NOT MET for 5.8 % of the rows (117 of 2002: blue at
+    // Path radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹: NOT MET for 5.7 % of the rows (115 of 2002: blue at
     // AOT <= 0.2, −5 to −9 %, 6S's AOT → 0 jump).
     assert!(
         (path_fail as f64) < 0.06 * path_n as f64,
         "path radiance: {path_fail} of {path_n} outside"
     );
     // Against 6S with its AOT → 0 jump removed (see sixs_aot0_jump_w_m2_sr_um): the issue-4 targets hold.
-    // Black panel p95 1.3 % (AOT <= 0.4, target 2 %) and 1.5 % (AOT 0.8, target 4 %), white 0.9 %; path
+    // Black panel p95 1.4 % (AOT <= 0.4, target 2 %) and 1.5 % (AOT 0.8, target 4 %), white 1.0 %; path
     // radiance within 5 % or 0.2 W m⁻² sr⁻¹ µm⁻¹ on every row.
     assert!(
-        st[26].p95() < 0.014 && st[27].p95() < 0.016 && st[28].p95() < 0.01,
+        st[26].p95() < 0.015 && st[27].p95() < 0.016 && st[28].p95() < 0.011,
         "jump removed: black {} / {}, white {}",
         st[26].p95(),
         st[27].p95(),
@@ -479,23 +481,23 @@ fn embedded_atmosphere_vs_6s() {
     );
     // In-band, issue 4's measure: 10-nm means of the white radiance where 6S Tg 0.3–0.9 (6S: trapezoid mean of 21
     // samples 0.5 nm apart, i.e. of its 2.5-nm grid points' intervals with weights 1/8, 1/4, 1/4, 1/4, 1/8; ours
-    // the same trapezoid on the same intervals): mean 1.4 %, p95 3.9 %, max 7.0 % — target 5 % met in 64 of 66
-    // windows (NOT MET at 1790 and 1970 nm: +7.0, +6.0 %; H2O curve of growth at T ≈ 0.3).
+    // the same trapezoid on the same intervals): mean 0.9 %, p95 2.5 %, max 3.5 % (940 nm) — target 5 % met in
+    // all 66 windows.
     let within = st[29].all.iter().filter(|e| **e < 0.05).count();
     assert!(
         st[29].n == 66
-            && within >= 64
-            && st[29].mean() < 0.015
-            && st[29].p95() < 0.04
-            && st[29].max < 0.071,
+            && within == 66
+            && st[29].mean() < 0.01
+            && st[29].p95() < 0.027
+            && st[29].max < 0.036,
         "in-band 10 nm: {within} within 5 %, mean {} p95 {} max {}",
         st[29].mean(),
         st[29].p95(),
         st[29].max
     );
-    // In absorption bands (6S Tg 0.3–0.9) at single 6S samples: white radiance mean 1.6 % (target 5 %), p95 5.3 %.
+    // In absorption bands (6S Tg 0.3–0.9) at single 6S samples: white radiance mean 1.4 % (target 5 %), p95 4.8 %.
     assert!(
-        st[17].mean() < 0.017 && st[17].p95() < 0.055,
+        st[17].mean() < 0.015 && st[17].p95() < 0.05,
         "in-band white radiance mean {} p95 {}",
         st[17].mean(),
         st[17].p95()

@@ -75,7 +75,7 @@ def level(P, z):
         return np.exp(np.log(max(x, 1e-300)) * (1 - w) + np.log(max(y, 1e-300)) * w)
 
     n = lg(a[3], b[3])
-    out = {"p": lg(a[1], b[1]), "n": n}
+    out = {"p": lg(a[1], b[1]), "n": n, "T": a[2] * (1 - w) + b[2] * w}
     for g, j in VMR.items():
         out[g] = lg(a[j] * a[3], b[j] * b[3]) / n
     return out
@@ -109,18 +109,21 @@ MOLAR = {"h2o": 18.015, "o3": 47.998, "ch4": 16.043}
 
 
 def segment(P, z1, z2, h2o_scale, o3_scale):
-    """GasColumns::segment: (u, pu) per gas between z1 and z2 (CO2 at the profile's 330 ppm)."""
+    """GasColumns::segment: (u, pu, tu) per gas between z1 and z2 (CO2 at the profile's 330 ppm): the amount and
+    its integrals weighted by pressure (hPa) and by temperature (K), for the Curtis-Godson p_eff and T_eff."""
     out = {}
     for g in ("h2o", "o3", "ch4", "o2", "co2", "n2o", "co"):
         u = column(P, g, z1, z2)
         pu = integrate(P, z1, z2, lambda l: l["p"] * l["n"] * l[g] * 1e-6)
+        tu = integrate(P, z1, z2, lambda l: l["T"] * l["n"] * l[g] * 1e-6)
         if g in MOLAR:
             f = 1e4 * MOLAR[g] * 1e-3 / AVOGADRO * {"h2o": h2o_scale, "o3": o3_scale}.get(g, 1.0)
         else:
             f = 1.0 / REF[g]
-        out[g] = (u * f, pu * f)
+        out[g] = (u * f, pu * f, tu * f)
     out["o4"] = (integrate(P, z1, z2, lambda l: l["n"] ** 2) / REF_O4,
-                 integrate(P, z1, z2, lambda l: l["p"] * l["n"] ** 2) / REF_O4)
+                 integrate(P, z1, z2, lambda l: l["p"] * l["n"] ** 2) / REF_O4,
+                 integrate(P, z1, z2, lambda l: l["T"] * l["n"] ** 2) / REF_O4)
     return out
 
 
@@ -140,7 +143,7 @@ VERTICAL_NAMES = {"tropical": "TRO", "midlat_summer": "MLS", "midlat_winter": "M
 
 
 def paths(atm, sza, vza, zs):
-    """{gas: {"down", "up", "total": (u, pu)}} for a target at sea level, sensor at zs km (< 0: satellite)."""
+    """{gas: {"down", "up", "total": (u, pu, tu)}} for a target at sea level, sensor at zs km (< 0: satellite)."""
     name, w, o = ATM[atm]
     P = PROF[name]
     h2o_scale = w / (column(P, "h2o", 0.0, TOP) * 18.015 / AVOGADRO)
@@ -151,10 +154,13 @@ def paths(atm, sza, vza, zs):
     ms, mv = 1 / np.cos(np.radians(sza)), 1 / np.cos(np.radians(vza))
     res = {}
     for g in full:
-        d = (ms * full[g][0], ms * full[g][1])
-        u = (mv * below[g][0], mv * below[g][1])
-        res[g] = {"down": d, "up": u, "total": (d[0] + u[0], d[1] + u[1])}
+        d = tuple(ms * x for x in full[g])
+        u = tuple(mv * x for x in below[g])
+        res[g] = {"down": d, "up": u, "total": tuple(a + b for a, b in zip(d, u))}
     return res
+
+
+T_REF_K = 250.0  # reference temperature of the band-strength correction exp(a (T_eff - T_REF_K))
 
 
 def malkmus_tau(x, beta0, pe_rel):
