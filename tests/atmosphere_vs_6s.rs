@@ -242,6 +242,9 @@ fn embedded_atmosphere_vs_6s() {
         "L white, Tg>0.97, AOT<=0.4, jump rem.",
         "in-band 10-nm mean L white [rel]",
         "spherical albedo incl. gas (ours) [abs]",
+        "L white, Tg>0.97, AOT<=0.4, no O2-O2",
+        "L white, Tg>0.97, AOT 0.8, no O2-O2",
+        "L black, Tg>.97, AOT<=.4, jump/O2-O2 rem.",
     ];
     let mut st: Vec<Stat> = names.iter().map(|_| Stat::default()).collect();
     let mut path_fail = 0usize;
@@ -254,6 +257,10 @@ fn embedded_atmosphere_vs_6s() {
     for case in cases() {
         let model = AtmosphereModel::on_intervals(&case.cfg, &grid, &iv).unwrap();
         let spec = model.compute(&case.cfg).unwrap();
+        // the same without O2–O2 collision-induced absorption, which 6S does not have (577, 630, 1065 nm)
+        let mut cfg_no_o4 = case.cfg.clone();
+        cfg_no_o4.atmosphere.o2_o2_absorption = false;
+        let spec_no_o4 = model.compute(&cfg_no_o4).unwrap();
         let rows: Vec<&Vec<f64>> = six
             .rows
             .iter()
@@ -328,6 +335,17 @@ fn embedded_atmosphere_vs_6s() {
                     st[k + 1].add(rel(lb, r[c("L_app_rho0p02_W_m2_sr_um")]), at);
                     let kj = if case.aot <= 0.4 { 26 } else { 27 };
                     st[kj].add(rel(lb, r[c("L_app_rho0p02_W_m2_sr_um")] - jump), at);
+                    let l_no_o4 = |rho: f64| {
+                        spec_no_o4.radiance_lambertian_at(i, rho) / spec_no_o4.e_toa_w_m2_um[i] * e0
+                    };
+                    let kw = if case.aot <= 0.4 { 31 } else { 32 };
+                    st[kw].add(rel(l_no_o4(0.99), r[c("L_app_rho0p99_W_m2_sr_um")]), at);
+                    if case.aot <= 0.4 {
+                        st[33].add(
+                            rel(l_no_o4(0.02), r[c("L_app_rho0p02_W_m2_sr_um")] - jump),
+                            at,
+                        );
+                    }
                     if case.aot <= 0.4 {
                         st[28].add(rel(lw, r[c("L_app_rho0p99_W_m2_sr_um")] - jump), at);
                     }
@@ -478,6 +496,17 @@ fn embedded_atmosphere_vs_6s() {
     assert_eq!(
         path_fail_jump, 0,
         "path radiance outside target (jump removed)"
+    );
+    // Without chimes' O2–O2 collision-induced absorption (real, but not in 6S; `o2_o2_absorption = false`) every
+    // row of the 6S Tg > 0.97 set meets the 2 % / 4 % targets: white max 0.56 % (p95 0.3 %) at AOT <= 0.4 and
+    // 0.56 % at 0.8, black (6S's AOT → 0 jump removed) max 1.6 %. So the maxima above (2.04 % at 1060 nm) are
+    // the O2–O2 band alone.
+    assert!(
+        st[31].max < 0.0065 && st[32].max < 0.0065 && st[33].max < 0.017,
+        "without O2-O2: white max {} / {}, black (jump removed) max {}",
+        st[31].max,
+        st[32].max,
+        st[33].max
     );
     // In-band, issue 4's measure: 10-nm means of the white radiance where 6S Tg 0.3–0.9 (6S: trapezoid mean of 21
     // samples 0.5 nm apart, i.e. of its 2.5-nm grid points' intervals with weights 1/8, 1/4, 1/4, 1/4, 1/8; ours

@@ -71,6 +71,9 @@ pub struct AtmosphereSection {
     pub ozone_cm_atm: Option<f64>,
     /// CO2 volume mixing ratio, ppm (uniform).
     pub co2_ppm: f64,
+    /// O2–O2 collision-induced absorption (bands at 577, 630, 1065 nm…); `false` only for comparisons with
+    /// codes that lack it, such as 6S.
+    pub o2_o2_absorption: bool,
 }
 
 impl Default for AtmosphereSection {
@@ -80,6 +83,7 @@ impl Default for AtmosphereSection {
             water_vapour_g_cm2: None,
             ozone_cm_atm: None,
             co2_ppm: 400.0,
+            o2_o2_absorption: true,
         }
     }
 }
@@ -339,6 +343,7 @@ impl AtmosphereConfig {
                 water_vapour_g_cm2: None,
                 ozone_cm_atm: None,
                 co2_ppm: 400.0,
+                o2_o2_absorption: true,
             },
             aerosol: AerosolSection {
                 model: AerosolModel::Continental,

@@ -156,6 +156,8 @@ pub struct GasColumns<'a> {
     pub h2o_scale: f64,
     pub o3_scale: f64,
     pub co2_ppm: f64,
+    /// Factor on the O2–O2 (collision-induced) amount: 1, or 0 to leave that absorption out.
+    pub o4_scale: f64,
     /// Reference columns for o2, co2, n2o, co (molecules cm⁻²) and o4 (∫n² dz).
     reference: [f64; N_ABS],
 }
@@ -181,6 +183,7 @@ impl<'a> GasColumns<'a> {
             h2o_scale,
             o3_scale,
             co2_ppm,
+            o4_scale: 1.0,
             reference,
         }
     }
@@ -212,7 +215,10 @@ impl<'a> GasColumns<'a> {
             rel(Gas::CO2, self.reference[4], co2_scale),
             rel(Gas::N2O, self.reference[5], 1.0),
             rel(Gas::CO, self.reference[6], 1.0),
-            moments(&|l| l.n_air_cm3 * l.n_air_cm3, 1.0 / self.reference[7]),
+            moments(
+                &|l| l.n_air_cm3 * l.n_air_cm3,
+                self.o4_scale / self.reference[7],
+            ),
         ];
         let mut g = GasPath::default();
         for (i, [u, pu, tu]) in parts.into_iter().enumerate() {

@@ -205,13 +205,16 @@ impl<'a> State<'a> {
         } else {
             0.0
         };
-        let gas = GasColumns::new(
+        let mut gas = GasColumns::new(
             prof,
             profile(ProfileKind::UsStandard1976),
             h2o_scale,
             o3_scale,
             cfg.atmosphere.co2_ppm,
         );
+        if !cfg.atmosphere.o2_o2_absorption {
+            gas.o4_scale = 0.0;
+        }
         let nmom = if super::aerosol::volume_fractions(cfg.aerosol.model).is_some() {
             super::aerosol::N_MOMENTS
         } else {
