@@ -1,6 +1,6 @@
 //! Eigen-decomposition of a small dense real symmetric matrix: Householder reduction to tridiagonal
-//! form (Golub & Van Loan, Algorithm 8.3.1, on the full matrix and over whole rows of the fixed
-//! length `n`, so that every inner loop runs along a row and unrolls) and the implicit-shift QL
+//! form (Golub & Van Loan, Algorithm 8.3.1, on the full matrix so that every inner loop runs along
+//! a row, from a column that is a multiple of 4 so that the loops run over whole 4-element groups) and the implicit-shift QL
 //! iteration with the rotations applied to the accumulated `Q` (EISPACK `tql2`, as in JAMA), on
 //! flat row-major buffers that the caller keeps between calls, so the solver's hot path does not
 //! allocate. [`SymEigen::decompose_pair`] decomposes two matrices at once (the solver's two layers
@@ -10,15 +10,15 @@
 //! # Why this form (measured)
 //!
 //! The cost is latency, not arithmetic. For the `nstr/2 = 16` matrices of 32 streams one
-//! decomposition takes ≈ 7.6 µs (`examples/symeig_loop`), of which the QL sweeps are ≈ 60 %: they
-//! never split on the solver's graded matrices (every sweep runs from the last row to `l`, ≈ 260
-//! rotations for `n = 16`), and each rotation waits for a square root and a division of the one
-//! before. The rotations of the vectors run beside that chain and cost little time. Hence:
+//! decomposition took ≈ 7.6 µs (`examples/symeig_loop`, minimum wall time), of which the QL sweeps
+//! were ≈ 60 %: they never split on the solver's graded matrices (every sweep runs from the last
+//! row up to `l`, ≈ 260 rotations for `n = 16`), and each rotation waits for a square root and a
+//! division of the one before. The rotations of the vectors run beside that chain and cost little
+//! time. Hence:
 //!
-//! * **Pairs**: two independent chains overlap; per decomposition 483 → 318 ns (`n = 4`),
-//!   2.7 → 1.8 µs (`n = 8`), 7.6 → 5.7–7.2 µs (`n = 16`; the vector work of two problems
-//!   fills the core). In the solver (`examples/rt_loop`, aerosol case, fluxes + nadir) this is
-//!   13 % of the solve at 8 streams and 9 % at 32.
+//! * **Pairs**: two independent chains overlap. Minimum wall time per decomposition, alone → in
+//!   pairs: `n = 4` 472 → 299 ns, `n = 8` 1.69 → 1.17 µs, `n = 16` 6.5 → 4.8 µs (the
+//!   reductions are throughput-bound and gain nothing; the QL sweeps ≈ 40 %).
 //! * **Eigenvalues first, vectors by inverse iteration** (root-free Pal–Walker–Kahan QL or `tql1`,
 //!   LAPACK `dstein` on the tridiagonal with pivoted LU, back-transformation by the stored
 //!   reflectors) was implemented and measured *slower*: at `n = 16` 96k instructions and 15.3 µs
@@ -28,8 +28,10 @@
 //!   `1/μ_min² ≈ 4·10⁴`) put 13 of 16 eigenvalues within `10⁻³ ‖T‖` of each other, so the vectors
 //!   must be reorthogonalised in one large cluster (their gaps, ≈ `10⁻⁶ ‖T‖`, leave inverse
 //!   iteration alone at `10⁻¹⁰` orthogonality).
-//! * Throughput changes (whole fixed-length rows, `vᵀv` from the norm, the next QL `p` with the
-//!   division last) cut instructions by ≈ 10 % at `n = 16` and wall time by ≈ 3 %.
+//! * Throughput: the reduction and the accumulation of `Q` start each row at the multiple of 4 at
+//!   or below the first non-zero column (7.1 → 6.5 µs alone, 5.6 → 4.8 µs in pairs at `n = 16`);
+//!   `vᵀv` of the reflector from its norm and the next QL `p` with the division last (one square
+//!   root and one division on the chain) gave ≈ 3 %.
 
 use crate::dense::{Dim, avx2_dispatch, axpy, dot, with_streams};
 
@@ -227,7 +229,7 @@ impl SymEigen {
 
     /// Step `k` of the Householder reduction `A = Q T Qᵀ` on the full symmetric matrix in `v`:
     /// the reflector `H_k = I - β v vᵀ` that zeroes `A[k][k+2..]` (stored in the row `k` of `v`),
-    /// applied from both sides to the trailing rows, every loop along a whole row.
+    /// applied from both sides to the trailing rows, every loop along a row.
     #[inline(always)]
     fn householder_step<D: Dim>(&mut self, k: usize, nd: D) {
         let n = nd.get();
@@ -248,21 +250,24 @@ impl SymEigen {
         // vᵀv = ‖x‖² - 2 α x_0 + α² = 2 (‖x‖² + ‖x‖ |x_0|) (α = -sign(x_0) ‖x‖), without a second sum
         let b = 1.0 / (norm * (norm + (x[0] + alpha).abs()));
         beta[k] = b;
-        // v and w zero-padded to whole rows (columns ..=k), so that every loop below runs over rows
-        // of the fixed length n: the padded columns change by exactly zero
+        // v and w zero-padded to the columns `c0..` with `c0` the multiple of 4 at or below `k + 1`, so
+        // that the loops below run over whole 4-element groups: the padded columns change by exactly
+        // zero
         self.vf[k + 1..].copy_from_slice(x);
-        let (vf, wf) = (&self.vf[..n], &mut self.wf[..n]);
+        let c0 = (k + 1) & !3;
+        let (vf, wf) = (&self.vf[c0..n], &mut self.wf[c0..n]);
+        let o = k + 1 - c0;
         // p = β A22 v, w = p - (β pᵀv / 2) v, A22 -= v wᵀ + w vᵀ
         for (i, row) in a22.chunks_exact(n).enumerate() {
-            wf[k + 1 + i] = b * dot(&row[..n], vf);
+            wf[o + i] = b * dot(&row[c0..n], vf);
         }
         let kk = 0.5 * b * dot(wf, vf);
-        for (wi, vi) in wf[k + 1..].iter_mut().zip(&vf[k + 1..]) {
+        for (wi, vi) in wf[o..].iter_mut().zip(&vf[o..]) {
             *wi -= kk * vi;
         }
         for (i, row) in a22.chunks_exact_mut(n).enumerate() {
-            let (vi, wi) = (vf[k + 1 + i], wf[k + 1 + i]);
-            for ((r, vj), wj) in row[..n].iter_mut().zip(vf).zip(wf.iter()) {
+            let (vi, wi) = (vf[o + i], wf[o + i]);
+            for ((r, vj), wj) in row[c0..n].iter_mut().zip(vf).zip(wf.iter()) {
                 *r -= vi * wj + wi * vj;
             }
         }
@@ -287,8 +292,8 @@ impl SymEigen {
     }
 
     /// `Q ← H_k Q` (`Q = H_0 H_1 ⋯ H_{n-3}` accumulated backward in `vectors`): `s = vᵀ Q_sub`,
-    /// `Q_sub -= β v sᵀ` on rows `k+1..`, over whole rows (their columns `..=k` are still those of
-    /// the identity, zero, and change by exactly zero).
+    /// `Q_sub -= β v sᵀ` on rows `k+1..` from the column `c0 ≤ k + 1`, a multiple of 4 (the columns
+    /// `..=k` of these rows are still those of the identity, zero, and change by exactly zero).
     #[inline(always)]
     fn accumulate_step<D: Dim>(&mut self, k: usize, nd: D) {
         let n = nd.get();
@@ -297,14 +302,15 @@ impl SymEigen {
             return;
         }
         let v = &self.v[k * n + k + 1..(k + 1) * n];
-        let s = &mut self.p[..n];
+        let c0 = (k + 1) & !3;
+        let s = &mut self.p[c0..n];
         s.fill(0.0);
         let qs = &mut self.vectors[(k + 1) * n..];
         for (vi, row) in v.iter().zip(qs.chunks_exact(n)) {
-            axpy(s, *vi, &row[..n]);
+            axpy(s, *vi, &row[c0..n]);
         }
         for (vi, row) in v.iter().zip(qs.chunks_exact_mut(n)) {
-            axpy(&mut row[..n], -b * vi, s);
+            axpy(&mut row[c0..n], -b * vi, s);
         }
     }
 
