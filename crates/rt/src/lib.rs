@@ -75,30 +75,45 @@
 //! streams; the errors against the 64-stream reference agree with cdisort's to the printed digits
 //! (same delta-M + TMS/IMS), so the equal-error ratio printed by the bench (cdisort's fastest run that
 //! is at least as accurate as ours) is the same-streams ratio. The solver is reused between solves,
-//! as the atmosphere model does (one [`Solver`] per thread). Two versions ago → previous → this one
-//! (this one measured at a load average of 4.5 on the 2 cores):
+//! as the atmosphere model does (one [`Solver`] per thread). Three versions ago → two → previous →
+//! this one (the last two measured in the same runs, at a load average of 4.7 and again at 7.5 on
+//! the 2 cores, with the same ratios):
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 |
-//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 |
-//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 |
-//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 |
+//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 |
+//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 |
+//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 |
+//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 |
 //!
-//! Own time per solve, fluxes + nadir (aerosol): 2.2 → 1.8 µs (4 streams), 5.3 → 4.2 µs (8),
+//! This version holds two changes: the work removed from the `m = 0` path outside the eigen-solver
+//! (below) and the eigen-solver's pairs ([`symeig`]). Own time per solve, fluxes + nadir, aerosol,
+//! previous → with the first → with both (same runs): 1.8 → 1.5 → 1.5 µs (4 streams, a `2 × 2`
+//! Jacobi rotation, unchanged), 4.3 → 3.7 → 3.4 µs (8), 11.8 → 10.8 → 9.7 µs (16), 44.6 → 42.5 →
+//! 36.8 µs (32); cloud 4.0 → 3.4 → 3.1 (8), 11.5 → 10.4 → 9.5 (16), 44.7 → 41.8 → 36.6 (32).
+//! Instructions per solve (callgrind, aerosol nadir) with both: 4 streams 24.8k, 8: 49.9k, 16:
+//! 135k, 32: 508k (the pairs change the time, not the count: 534k → 508k at 32 streams is the
+//! reduction's 4-aligned rows); full field 4 streams 525k, 32 streams 15.5M. At 32 streams the two
+//! eigen-decompositions now take ≈ 2 × 4.8 µs of the 36.8 µs (26 % of the instructions): half of
+//! that is the QL sweeps, at the limit of two overlapping chains of square roots and divisions,
+//! half the Householder reduction and the accumulation of `Q`, which are throughput-bound.
+//!
+//! Two versions ago → previous: own time per solve, fluxes + nadir (aerosol): 2.2 → 1.8 µs (4 streams), 5.3 → 4.2 µs (8),
 //! 14.8 → 11.8 µs (16), 50.9 → 45.8 µs (32). Instruction counts (callgrind, `examples/rt_loop`,
-//! aerosol case, per solve, fluxes + nadir), previous → this one: 4 streams 36.2k → 28.1k, 8: 80.3k
+//! aerosol case, per solve, fluxes + nadir): 4 streams 36.2k → 28.1k, 8: 80.3k
 //! → 58.9k, 16: 224k → 143k, 32: 778k → 574k; full field 4 streams 571k → 534k, 32 streams 23.1M →
 //! 16.6M. The wall time falls less than the instruction count: what was removed is mostly index
 //! arithmetic and bounds checks that ran in parallel with the floating-point work, and what remains
 //! is dominated by serial chains (the implicit-QL rotations with their square roots and divisions,
-//! the pivoted eliminations). The 5× goal for fluxes + nadir is reached at 4 streams (5.3 / 5.8×) and
-//! **not reached** at 8–32 streams (3.4–3.9×). At 32 streams half of the instructions are the two layers' eigen-problems
+//! the pivoted eliminations). The 5× goal for fluxes + nadir is now reached at 4 streams
+//! (6.3 / 7.1×) and at 8 streams for the cloud (5.1×), and **not reached** for the aerosol at 8
+//! streams (4.8×) nor at 16–32 streams (4.2–4.4×). Before this version, at 32 streams half of the instructions were the two layers' eigen-problems
 //! (the symmetric solver ≈ 25 %, forming `A`, `B`, `Lᵀ B L` and the solutions ≈ 25 %) and a quarter the
 //! boundary sweep. A secular-equation solver for the Rayleigh layer (diagonal minus a rank-2 update,
 //! `O(nn²)` per rank with Gu–Eisenstat eigenvectors) was tried and measured *more* instructions than
 //! the Householder + QL solver at 8–32 streams (its root iterations and the `n³` product of the two
-//! rank-1 steps), so it is not used.
+//! rank-1 steps), so it is not used; so was computing the eigenvalues alone and the vectors by
+//! inverse iteration (slower in time and instructions, see [`symeig`]).
 //!
 //! Work removed from the `m = 0` path outside the eigen-solver (callgrind per solve, aerosol
 //! nadir, `examples/rt_loop`; before → after): 4 streams 29.0k → 25.2k, 8: 62.1k → 49.7k, 16: 153k
