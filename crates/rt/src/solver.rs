@@ -3,7 +3,7 @@
 use crate::RtError;
 use crate::bvp::{BlockSweep, BoundarySystem};
 use crate::correction;
-use crate::dense::{ACC_MAX, Dim, dot, with_streams};
+use crate::dense::{ACC_MAX, Dim, accumulate, dot, with_streams};
 use crate::homogeneous::{LayerMode, ModeGeometry, split_parity, transpose_parity};
 use crate::integrate::{LayerSource, Segment, segment_source};
 use crate::legendre::{AssocLegendreTable, LegendreTable};
@@ -450,16 +450,17 @@ impl Solver {
         let refl = if m0 { 2.0 * albedo } else { 0.0 };
         let mut rcol = std::mem::take(&mut self.rcol);
         rcol.clear();
+        rcol.resize(n2, 0.0);
         let tb = &bot[lc * nb..(lc + 1) * nb];
-        for col in 0..n2 {
-            let f: f64 = if refl != 0.0 {
-                (0..nn)
-                    .map(|l| self.c[l] * self.mu[l] * tb[(nn + l) * n2 + col])
-                    .sum()
-            } else {
-                0.0
-            };
-            rcol.push(refl * f);
+        if refl != 0.0 {
+            // Σ_l c_l μ_l (row nn + l) over whole rows, in the order of l (the same sums as column by
+            // column)
+            let terms = (tb[nn * n2..].chunks_exact(n2).enumerate())
+                .map(|(l, row)| (self.c[l] * self.mu[l], row));
+            accumulate(&mut rcol[..], terms);
+            for v in rcol.iter_mut() {
+                *v *= refl;
+            }
         }
         let z = &self.modes[lc].z;
         let zr: f64 = if refl != 0.0 {
