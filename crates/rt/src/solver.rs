@@ -371,12 +371,14 @@ impl Solver {
         let nn = nd.get();
         let n2 = 2 * nn;
         let lm = &self.modes[lc];
-        let e_dl = &self.seg_exp.lay_k[lc * nn..(lc + 1) * nn];
+        let e_dl = &self.seg_exp.lay_k[lc * nn..][..nn];
         // row d: the +k columns `G⁺_j(d)`, then the -k columns, which have the hemispheres swapped
-        for d in 0..n2 {
+        // (rows as `chunks_exact` and `[..nn]`: lengths the compiler knows)
+        let gt = &lm.gt[..n2 * nn];
+        for (d, orow) in out[..n2 * n2].chunks_exact_mut(n2).enumerate() {
             let ds = if d < nn { d + nn } else { d - nn };
-            let (gd, gs) = (&lm.gt[d * nn..(d + 1) * nn], &lm.gt[ds * nn..(ds + 1) * nn]);
-            let (left, right) = out[d * n2..(d + 1) * n2].split_at_mut(nn);
+            let (gd, gs) = (&gt[d * nn..][..nn], &gt[ds * nn..][..nn]);
+            let (left, right) = orow.split_at_mut(nn);
             // the products in a local array first (see `dense::accumulate`)
             let mut buf = [0.0f64; ACC_MAX];
             let (g, o, c, co) = if at_top {
