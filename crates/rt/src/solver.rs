@@ -511,22 +511,33 @@ impl Solver {
     /// hemispheres swapped), and the same three for the beam particular solution `Z`, at
     /// `colflux[lc * (3nn + 3)..]`; the conservative pair is handled in [`level_fluxes`](Self::level_fluxes).
     fn column_fluxes(&mut self, nl: usize) {
-        let nn = self.nn;
+        with_streams!(self.nn, |nd| self.column_fluxes_sized(nl, nd))
+    }
+
+    #[inline(always)]
+    fn column_fluxes_sized<D: Dim>(&mut self, nl: usize, nd: D) {
+        let nn = nd.get();
         let stride = 3 * nn + 3;
         self.colflux.clear();
         self.colflux.resize(nl * stride, 0.0);
         for lc in 0..nl {
             let lm = &self.modes[lc];
-            let cf = &mut self.colflux[lc * stride..(lc + 1) * stride];
-            let (fu, rest) = cf.split_at_mut(nn);
-            let (fd, rest) = rest.split_at_mut(nn);
-            let (sum, fz) = rest.split_at_mut(nn);
-            for i in 0..nn {
+            let cf = &mut self.colflux[lc * stride..][..stride];
+            let (cfu, rest) = cf.split_at_mut(nn);
+            let (cfd, rest) = rest.split_at_mut(nn);
+            let (csum, fz) = rest.split_at_mut(nn);
+            // the sums in local arrays (see `dense::accumulate`) when they fit
+            let mut buf = [[0.0f64; ACC_MAX]; 3];
+            let local = nn <= ACC_MAX;
+            let [bu, bd, bs] = &mut buf;
+            let (fu, fd, sum) = if local {
+                (&mut bu[..nn], &mut bd[..nn], &mut bs[..nn])
+            } else {
+                (&mut *cfu, &mut *cfd, &mut *csum)
+            };
+            let (gus, gds) = lm.gt[..2 * nn * nn].split_at(nn * nn);
+            for (i, (gu, gd)) in gus.chunks_exact(nn).zip(gds.chunks_exact(nn)).enumerate() {
                 let (w, c) = (self.c[i] * self.mu[i], self.c[i]);
-                let (gu, gd) = (
-                    &lm.gt[i * nn..(i + 1) * nn],
-                    &lm.gt[(nn + i) * nn..(nn + i + 1) * nn],
-                );
                 let (zu, zd) = (lm.z[i], lm.z[nn + i]);
                 for j in 0..nn {
                     fu[j] += w * gu[j];
@@ -536,6 +547,11 @@ impl Solver {
                 fz[0] += w * zu;
                 fz[1] += w * zd;
                 fz[2] += c * (zu + zd);
+            }
+            if local {
+                cfu.copy_from_slice(&buf[0][..nn]);
+                cfd.copy_from_slice(&buf[1][..nn]);
+                csum.copy_from_slice(&buf[2][..nn]);
             }
         }
     }
