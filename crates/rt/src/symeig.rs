@@ -257,6 +257,7 @@ impl SymEigen {
         let c0 = (k + 1) & !3;
         let (vf, wf) = (&self.vf[c0..n], &mut self.wf[c0..n]);
         let o = k + 1 - c0;
+        wf[..o].fill(0.0);
         // p = β A22 v, w = p - (β pᵀv / 2) v, A22 -= v wᵀ + w vᵀ
         for (i, row) in a22.chunks_exact(n).enumerate() {
             wf[o + i] = b * dot(&row[c0..n], vf);
