@@ -1,6 +1,6 @@
 //! Optical-property modules against independent references: cloud droplet Mie against miepython's table,
 //! 6S aerosol model Mie against 6S's own spectral extinction and ssa, Rayleigh against Bodhaine et al. (1999),
-//! the gas band model against 6S's vertical transmittances.
+//! the gas band model against 6S's vertical transmittances, and what a 6S gas value stands for (its band support).
 use chimes::atmosphere::aerosol::mie_mixture;
 use chimes::atmosphere::cloud::droplet_optics;
 use chimes::atmosphere::config::AerosolModel;
@@ -8,6 +8,63 @@ use chimes::atmosphere::csv_table::Table;
 use chimes::atmosphere::gas::{GasBins, GasColumns, sixs_band_interval_nm};
 use chimes::atmosphere::profiles::{ProfileKind, profile};
 use chimes::atmosphere::rayleigh;
+
+/// What a monochromatic 6S value stands for (`sixs_band_interval_nm`), checked on 6S's own output: 6S's white-panel
+/// runs every 0.5 nm in 66 in-band windows (tests/data/sixs_inband_10nm_mls_aot0p2.csv). Runs that snap to one
+/// 2.5-nm grid point give identical E0, radiance and gas transmittance (the whole run is at the grid point),
+/// runs on one 10 cm⁻¹ interval identical gas transmittance, and the gas transmittance changes between
+/// consecutive samples only where the interval does. Plus ABSTRA's indexing at 1710 nm (5840–5850 cm⁻¹).
+#[test]
+fn sixs_values_stand_for_the_10_cm1_interval_of_the_2p5_nm_grid_point() {
+    let t = Table::parse(
+        "inband",
+        include_str!("data/sixs_inband_10nm_mls_aot0p2.csv"),
+    )
+    .unwrap();
+    let (cw, ce, cl, ct) = (
+        t.col("wavelength_nm").unwrap(),
+        t.col("e0_w_m2_um").unwrap(),
+        t.col("l_app_rho0p99_w_m2_sr_um").unwrap(),
+        t.col("tg_two_way").unwrap(),
+    );
+    let grid = |l: f64| 2.5 * (l / 2.5 + 0.5).floor();
+    let mut rows: Vec<&Vec<f64>> = t.rows.iter().collect();
+    rows.sort_by(|a, b| a[cw].total_cmp(&b[cw]));
+    rows.dedup_by(|a, b| a[cw] == b[cw]);
+    let (mut same_grid, mut same_interval, mut changes) = (0, 0, 0);
+    for p in rows.windows(2) {
+        let (a, b) = (p[0], p[1]);
+        if b[cw] - a[cw] > 0.5 + 1e-9 {
+            continue;
+        }
+        if grid(a[cw]) == grid(b[cw]) {
+            same_grid += 1;
+            assert_eq!(a[ce], b[ce], "E0 at {} / {} nm", a[cw], b[cw]);
+            assert_eq!(a[ct], b[ct], "Tg at {} / {} nm", a[cw], b[cw]);
+            if a[cl].is_finite() && b[cl].is_finite() {
+                assert_eq!(a[cl], b[cl], "L at {} / {} nm", a[cw], b[cw]);
+            }
+        }
+        if sixs_band_interval_nm(a[cw]) == sixs_band_interval_nm(b[cw]) {
+            same_interval += 1;
+            assert_eq!(
+                a[ct], b[ct],
+                "Tg on one interval at {} / {} nm",
+                a[cw], b[cw]
+            );
+        } else if a[ct] != b[ct] {
+            changes += 1;
+        }
+    }
+    println!(
+        "6S 0.5-nm pairs: {same_grid} on one grid point, {same_interval} on one interval, {changes} changes of Tg"
+    );
+    assert!(same_grid > 1000 && same_interval > same_grid && changes > 100);
+    let (lo, hi) = sixs_band_interval_nm(1710.0);
+    assert!((lo - 1e7 / 5850.0).abs() < 1e-9 && (hi - 1e7 / 5840.0).abs() < 1e-9);
+    // 1999 nm runs at the grid point 2000 nm = 5000 cm⁻¹, the lower edge of [5000, 5010)
+    assert_eq!(sixs_band_interval_nm(1999.0), (1e7 / 5010.0, 1e7 / 5000.0));
+}
 
 /// miepython 3.3.0 on the same Hale & Querry index, gamma r_eff 10 µm, v_eff 0.1: spectral shape of Cext, ssa, g.
 #[test]
