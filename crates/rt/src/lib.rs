@@ -75,16 +75,17 @@
 //! streams; the errors against the 64-stream reference agree with cdisort's to the printed digits
 //! (same delta-M + TMS/IMS), so the equal-error ratio printed by the bench (cdisort's fastest run that
 //! is at least as accurate as ours) is the same-streams ratio. The solver is reused between solves,
-//! as the atmosphere model does (one [`Solver`] per thread). Three versions ago → two → previous →
-//! this one (the last two measured in the same runs, at a load average of 4.7 and again at 7.5 on
-//! the 2 cores, with the same ratios):
+//! as the atmosphere model does (one [`Solver`] per thread). Four versions ago → three → two →
+//! previous → this one (the two before last measured in the same runs, at a load average of 4.7
+//! and again at 7.5 on the 2 cores, with the same ratios; the last, the second batch of the `m = 0`
+//! work below, at a load of 5.0, where a repeat gave 5.2 / 5.4 at 8 and 5.1 / 4.9 at 16 streams):
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 |
-//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 |
-//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 |
-//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 |
+//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 → 6.4 / 7.2 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 → 4.3 / 4.4 |
+//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 → 5.1 / 5.4 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 → 3.6 / 3.8 |
+//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 → 5.2 / 5.0 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 → 3.4 / 3.3 |
+//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 → 5.5 / 5.4 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 → 3.4 / 3.6 |
 //!
 //! This version holds two changes: the work removed from the `m = 0` path outside the eigen-solver
 //! (below) and the eigen-solver's pairs ([`symeig`]). Own time per solve, fluxes + nadir, aerosol,
@@ -105,9 +106,10 @@
 //! 16.6M. The wall time falls less than the instruction count: what was removed is mostly index
 //! arithmetic and bounds checks that ran in parallel with the floating-point work, and what remains
 //! is dominated by serial chains (the implicit-QL rotations with their square roots and divisions,
-//! the pivoted eliminations). The 5× goal for fluxes + nadir is now reached at 4 streams
-//! (6.3 / 7.1×) and at 8 streams for the cloud (5.1×), and **not reached** for the aerosol at 8
-//! streams (4.8×) nor at 16–32 streams (4.2–4.4×). Before this version, at 32 streams half of the instructions were the two layers' eigen-problems
+//! the pivoted eliminations). The 5× goal for fluxes + nadir is now reached at every stream count
+//! for both cases, with no margin for the cloud at 16 streams (5.0×, 4.9× in a repeat; aerosol
+//! 5.1–5.2× at 8 and 16 streams, 5.4–5.5× at 32). The full field stays at 3.3–4.4×, faster than
+//! cdisort as the goal asks. Before this version, at 32 streams half of the instructions were the two layers' eigen-problems
 //! (the symmetric solver ≈ 25 %, forming `A`, `B`, `Lᵀ B L` and the solutions ≈ 25 %) and a quarter the
 //! boundary sweep. A secular-equation solver for the Rayleigh layer (diagonal minus a rank-2 update,
 //! `O(nn²)` per rank with Gu–Eisenstat eigenvectors) was tried and measured *more* instructions than
@@ -116,15 +118,37 @@
 //! inverse iteration (slower in time and instructions, see [`symeig`]).
 //!
 //! Work removed from the `m = 0` path outside the eigen-solver (callgrind per solve, aerosol
-//! nadir, `examples/rt_loop`; before → after): 4 streams 29.0k → 25.2k, 8: 62.1k → 49.7k, 16: 153k
-//! → 134k, 32: 611k → 533k. The boundary sweep replaces the dense LU from 4 streams on (the dense
-//! `4nn` LU of two layers did not skip the zero blocks of the top and ground rows); the Legendre
-//! tables of a mode are kept while the geometry (`m`, `nstr`, `μ0`, user angles) repeats, as it does
-//! for a spectral sweep of one scene; a user direction `-μ` takes its raw source amplitudes from
-//! `μ` (the Legendre parity swaps the two hemispheric projections) and further albedos of
-//! [`Solver::solve_albedos`] reuse them; no corrections pass runs when the TMS is folded into the
-//! beam source and no IMS is due. Wall time, fluxes + nadir, aerosol (same bench run, load ≈ 3.4):
-//! 2.0 → 1.5 µs (4 streams), 4.6 → 3.7 (8), 12.1 → 10.8 (16), 45.4 → 42.5 (32).
+//! nadir, `examples/rt_loop`): 4 streams 29.0k → 24.6k, 8: 62.1k → 45.2k, 16: 153k → 114k, 32:
+//! 611k → 432k with the old eigen-solver; with the paired one 23.4k, 43.6k, 110k, 387k (full field
+//! 4 streams 537k → 516k, 32 streams 17.6M → 12.1M). What was removed or made cheaper:
+//! * the boundary sweep replaces the dense LU from 4 streams on (the dense `4nn` LU of two layers
+//!   did not skip the zero blocks of the top and ground rows); the LU row updates run over whole
+//!   rows of fixed length with a pivot-row copy zeroed up to the pivot (vectorised; the same
+//!   numbers in the columns that matter), row swaps are slice swaps, the LU buffer is not shrunk
+//!   and re-zeroed between the `nn` and `2nn` blocks;
+//! * row sums in local arrays ([`dense::accumulate`]): rows of different `Vec`s may alias for the
+//!   compiler, and a fully unrolled `axpy` into a `Vec` row compiled to scalar loads and stores per
+//!   element; summed in a local array the same operations vectorise (the eigenproblem `A`, `B`,
+//!   `B L`, `Lᵀ B L`, `L U`, `L⁻ᵀ U`; the user-angle column sources; the flux moments; the ground
+//!   reflection of the columns, which was a strided sum per column). Rows are taken as
+//!   `chunks_exact` so that their length is the constant `nn` (else masked vector loops);
+//! * the Legendre tables of a mode are kept while the geometry (`m`, `nstr`, `μ0`, user angles)
+//!   repeats, as it does for a spectral sweep of one scene;
+//! * a user direction `-μ` takes its raw source amplitudes from `μ` (the Legendre parity swaps the
+//!   two hemispheric projections: the same sums), and further albedos of [`Solver::solve_albedos`]
+//!   reuse them;
+//! * `(1 - e^{-a})/a` for `a ≤ 0.1` (exponential differences that would cancel) by a 12-term series
+//!   instead of `expm1` and a division;
+//! * no corrections pass when the TMS is folded into the beam source and no IMS is due.
+//!
+//! Wall time, fluxes + nadir (same bench run, load ≈ 5.0), main before this work → now (with the
+//! paired eigen-solver): aerosol 2.0 → 1.4 µs (4 streams), 4.6 → 3.2 (8), 12.1 → 8.1 (16), 45.4 →
+//! 29.5 (32); cloud 1.8 → 1.2, 4.3 → 2.9, 12.0 → 8.0, 46.0 → 29.4. Tried and not kept (more
+//! instructions): whole-length dot products in the single-right-hand-side triangular solves, local
+//! accumulators in the multi-right-hand-side solves, `[a..][..n]` row slices everywhere, and
+//! caching the whole-layer column factors of `|μ|` for `-μ` (the refactored integral cost more than
+//! it saved). At 16 streams the eigen-solver is now ≈ 28 % of the instructions, the boundary sweep
+//! ≈ 18 % (its `2nn` LU alone 5k of 20k), forming the eigenproblem ≈ 10 %.
 //!
 //! Numerical safeguards: conservative scattering uses the exact linear-in-τ pair (no dithering of the
 //! albedo) whenever `ω' = 1` or the smallest `k²` is at the eigen-solver's round-off level; the beam
