@@ -20,7 +20,9 @@
 //! Conservative scattering (`k² ≈ 0` in mode 0) makes the pair `e^{±kτ}` degenerate; it is replaced
 //! by the exact pair `I = 1` and `I(±μ_i) = τ ± h_i` with `(1 - D_odd W) h = μ` (error `O(k² τ²)`).
 use crate::RtError;
-use crate::dense::{Dim, accumulate, accumulate_into, avx2_dispatch, axpy, dot, with_streams};
+use crate::dense::{
+    ACC_MAX, Dim, accumulate, accumulate_into, avx2_dispatch, axpy, dot, with_streams,
+};
 use crate::symeig::SymEigen;
 
 /// Below this `k²` the smallest mode-0 pair is treated as conservative (`O(k²τ²) ≤ 4e-10` for τ ≤ 200).
@@ -489,16 +491,36 @@ impl LayerMode {
             }
         }
         self.gt.resize(n2 * nn, 0.0);
-        for i in 0..nn {
-            let vi = 1.0 / geo.v[i];
-            let (yi, xi) = (&ym[i * nn..(i + 1) * nn], &xm[i * nn..(i + 1) * nn]);
-            let (gu, gd) = self.gt.split_at_mut(nn * nn);
-            let (gu, gd) = (&mut gu[i * nn..(i + 1) * nn], &mut gd[i * nn..(i + 1) * nn]);
-            for j in 0..nn {
-                let s = yi[j] * vi;
-                let d = -self.k[j] * xi[j] * vi;
-                gu[j] = 0.5 * (s + d);
-                gd[j] = 0.5 * (s - d);
+        {
+            // rows formed in local arrays, then stored (see `dense::accumulate`)
+            let (gus, gds) = self.gt[..n2 * nn].split_at_mut(nn * nn);
+            let kk = &self.k[..nn];
+            let rows = (gus.chunks_exact_mut(nn).zip(gds.chunks_exact_mut(nn))).zip(
+                ym[..nn * nn]
+                    .chunks_exact(nn)
+                    .zip(xm[..nn * nn].chunks_exact(nn)),
+            );
+            for (i, ((gu, gd), (yi, xi))) in rows.enumerate() {
+                let vi = 1.0 / geo.v[i];
+                if nn <= ACC_MAX {
+                    let mut bu = [0.0f64; ACC_MAX];
+                    let mut bd = [0.0f64; ACC_MAX];
+                    for j in 0..nn {
+                        let s = yi[j] * vi;
+                        let d = -kk[j] * xi[j] * vi;
+                        bu[j] = 0.5 * (s + d);
+                        bd[j] = 0.5 * (s - d);
+                    }
+                    gu.copy_from_slice(&bu[..nn]);
+                    gd.copy_from_slice(&bd[..nn]);
+                } else {
+                    for j in 0..nn {
+                        let s = yi[j] * vi;
+                        let d = -kk[j] * xi[j] * vi;
+                        gu[j] = 0.5 * (s + d);
+                        gd[j] = 0.5 * (s - d);
+                    }
+                }
             }
         }
 
@@ -600,12 +622,22 @@ impl LayerMode {
         mul_lt(lt, nn, yr, yl);
         // w = U diag(1/(1 - μ0² k²)) Uᵀ y
         let w = &mut self.cmat;
-        w.clear();
         w.resize(nn, 0.0);
-        for j in 0..nn {
-            let uj = &u[j * nn..(j + 1) * nn];
-            let a = dot(uj, yl) / (1.0 - umu0 * umu0 * k2[j]);
-            axpy(w, a, uj);
+        if nn <= ACC_MAX {
+            // the coefficients first, then one accumulation over the rows of U (same sums)
+            let mut a = [0.0f64; ACC_MAX];
+            let urows = || u[..nn * nn].chunks_exact(nn);
+            for ((aj, uj), &k2j) in a.iter_mut().zip(urows()).zip(&k2[..nn]) {
+                *aj = dot(uj, yl) / (1.0 - umu0 * umu0 * k2j);
+            }
+            accumulate_into(&mut w[..nn], a[..nn].iter().copied().zip(urows()));
+        } else {
+            w.fill(0.0);
+            for j in 0..nn {
+                let uj = &u[j * nn..(j + 1) * nn];
+                let a = dot(uj, yl) / (1.0 - umu0 * umu0 * k2[j]);
+                axpy(w, a, uj);
+            }
         }
         // D~ = μ0 L⁻ᵀ w, S~ = μ0 (q - L Lᵀ D~)
         solve_lt(lt, nn, w);
