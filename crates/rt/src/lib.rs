@@ -78,14 +78,15 @@
 //! as the atmosphere model does (one [`Solver`] per thread). Four versions ago → three → two →
 //! previous → this one (the two before last measured in the same runs, at a load average of 4.7
 //! and again at 7.5 on the 2 cores, with the same ratios; the last, the second batch of the `m = 0`
-//! work below, at a load of 5.0, where a repeat gave 5.2 / 5.4 at 8 and 5.1 / 4.9 at 16 streams):
+//! work below, at a load of 3.6; earlier states of that batch gave 5.1–5.2 / 5.4 at 8 and 5.1–5.2
+//! / 4.9–5.0 at 16 streams):
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 → 6.4 / 7.2 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 → 4.3 / 4.4 |
-//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 → 5.1 / 5.4 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 → 3.6 / 3.8 |
-//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 → 5.2 / 5.0 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 → 3.4 / 3.3 |
-//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 → 5.5 / 5.4 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 → 3.4 / 3.6 |
+//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 → 6.3 / 7.2 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 → 4.3 / 4.4 |
+//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 → 5.3 / 5.5 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 → 3.6 / 3.8 |
+//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 → 5.2 / 5.0 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 → 3.3 / 3.4 |
+//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 → 5.6 / 5.4 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 → 3.4 / 3.6 |
 //!
 //! This version holds two changes: the work removed from the `m = 0` path outside the eigen-solver
 //! (below) and the eigen-solver's pairs ([`symeig`]). Own time per solve, fluxes + nadir, aerosol,
@@ -107,8 +108,8 @@
 //! arithmetic and bounds checks that ran in parallel with the floating-point work, and what remains
 //! is dominated by serial chains (the implicit-QL rotations with their square roots and divisions,
 //! the pivoted eliminations). The 5× goal for fluxes + nadir is now reached at every stream count
-//! for both cases, with no margin for the cloud at 16 streams (5.0×, 4.9× in a repeat; aerosol
-//! 5.1–5.2× at 8 and 16 streams, 5.4–5.5× at 32). The full field stays at 3.3–4.4×, faster than
+//! for both cases, with no margin for the cloud at 16 streams (5.0×, 7.9 against 39.6 µs; aerosol
+//! 5.2–5.3× at 8 and 16 streams, 5.4–5.6× at 32). The full field stays at 3.3–4.4×, faster than
 //! cdisort as the goal asks. Before this version, at 32 streams half of the instructions were the two layers' eigen-problems
 //! (the symmetric solver ≈ 25 %, forming `A`, `B`, `Lᵀ B L` and the solutions ≈ 25 %) and a quarter the
 //! boundary sweep. A secular-equation solver for the Rayleigh layer (diagonal minus a rank-2 update,
@@ -119,8 +120,8 @@
 //!
 //! Work removed from the `m = 0` path outside the eigen-solver (callgrind per solve, aerosol
 //! nadir, `examples/rt_loop`): 4 streams 29.0k → 24.6k, 8: 62.1k → 45.2k, 16: 153k → 114k, 32:
-//! 611k → 432k with the old eigen-solver; with the paired one 23.4k, 43.6k, 110k, 387k (full field
-//! 4 streams 537k → 516k, 32 streams 17.6M → 12.1M). What was removed or made cheaper:
+//! 611k → 432k with the old eigen-solver; with the paired one and the last kernels 23.3k, 42.9k,
+//! 107k, 379k (full field 4 streams 537k → 515k, 32 streams 17.6M → 11.8M). What was removed or made cheaper:
 //! * the boundary sweep replaces the dense LU from 4 streams on (the dense `4nn` LU of two layers
 //!   did not skip the zero blocks of the top and ground rows); the LU row updates run over whole
 //!   rows of fixed length with a pivot-row copy zeroed up to the pivot (vectorised; the same
@@ -129,8 +130,9 @@
 //! * row sums in local arrays ([`dense::accumulate`]): rows of different `Vec`s may alias for the
 //!   compiler, and a fully unrolled `axpy` into a `Vec` row compiled to scalar loads and stores per
 //!   element; summed in a local array the same operations vectorise (the eigenproblem `A`, `B`,
-//!   `B L`, `Lᵀ B L`, `L U`, `L⁻ᵀ U`; the user-angle column sources; the flux moments; the ground
-//!   reflection of the columns, which was a strided sum per column). Rows are taken as
+//!   `B L`, `Lᵀ B L`, `L U`, `L⁻ᵀ U`, the rows `G±` and the beam solution's sum over `U`; the
+//!   user-angle column sources; the flux moments; the ground reflection of the columns, which was
+//!   a strided sum per column). Rows are taken as
 //!   `chunks_exact` so that their length is the constant `nn` (else masked vector loops);
 //! * the Legendre tables of a mode are kept while the geometry (`m`, `nstr`, `μ0`, user angles)
 //!   repeats, as it does for a spectral sweep of one scene;
@@ -141,9 +143,9 @@
 //!   instead of `expm1` and a division;
 //! * no corrections pass when the TMS is folded into the beam source and no IMS is due.
 //!
-//! Wall time, fluxes + nadir (same bench run, load ≈ 5.0), main before this work → now (with the
-//! paired eigen-solver): aerosol 2.0 → 1.4 µs (4 streams), 4.6 → 3.2 (8), 12.1 → 8.1 (16), 45.4 →
-//! 29.5 (32); cloud 1.8 → 1.2, 4.3 → 2.9, 12.0 → 8.0, 46.0 → 29.4. Tried and not kept (more
+//! Wall time, fluxes + nadir (same bench run, load ≈ 3.6), main before this work → now (with the
+//! paired eigen-solver): aerosol 2.0 → 1.5 µs (4 streams), 4.6 → 3.1 (8), 12.2 → 8.0 (16), 45.5 →
+//! 29.3 (32); cloud 1.8 → 1.3, 4.3 → 2.9, 12.0 → 7.9, 45.8 → 29.1. Tried and not kept (more
 //! instructions): whole-length dot products in the single-right-hand-side triangular solves, local
 //! accumulators in the multi-right-hand-side solves, `[a..][..n]` row slices everywhere, and
 //! caching the whole-layer column factors of `|μ|` for `-μ` (the refactored integral cost more than
