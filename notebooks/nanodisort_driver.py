@@ -2,8 +2,8 @@
 `chimes rt solve` (the `inputs` object of ../shared/refs/disort records).
 
 Used only by the Python cross-checks and the `chimes bench rt` benchmark; never linked into chimes.
-As a script: reads a list of problems as JSON on stdin, prints the outputs (and `--time N` the shortest
-solve time in seconds over N repeats) as JSON on stdout.
+As a script: reads a list of problems as JSON on stdin, prints the outputs (and `--time N [T]` the shortest
+solve time in seconds over at least N repeats and T seconds) as JSON on stdout.
 """
 from __future__ import annotations
 
@@ -94,10 +94,13 @@ def solve(p: dict) -> dict:
     return outputs(s)
 
 
-def time_solve(p: dict, reps: int) -> float:
+def time_solve(p: dict, reps: int, min_time_s: float = 0.0) -> float:
+    """Shortest time of one solve over at least `reps` repeats and `min_time_s` seconds (the same rule as
+    chimes' side of `chimes bench rt`)."""
     s = build_state(p)
     ts = []
-    for _ in range(reps):
+    start = time.perf_counter()
+    while len(ts) < reps or time.perf_counter() - start < min_time_s:
         t0 = time.perf_counter()
         s.solve()
         ts.append(time.perf_counter() - t0)
@@ -105,9 +108,11 @@ def time_solve(p: dict, reps: int) -> float:
 
 
 def main() -> None:
-    reps = 0
-    if len(sys.argv) == 3 and sys.argv[1] == "--time":
+    reps, min_time_s = 0, 0.0
+    if len(sys.argv) in (3, 4) and sys.argv[1] == "--time":
         reps = int(sys.argv[2])
+        if len(sys.argv) == 4:
+            min_time_s = float(sys.argv[3])
     if nd is None:
         print(json.dumps({"error": "nanodisort is not importable"}))
         return
@@ -116,7 +121,7 @@ def main() -> None:
     for p in problems:
         r = solve(p)
         if reps:
-            r["time_s"] = time_solve(p, reps)
+            r["time_s"] = time_solve(p, reps, min_time_s)
         res.append(r)
     print(json.dumps(res))
 

@@ -172,14 +172,19 @@ fn equal_error(
 }
 
 /// Runs cdisort on `problems`; `None` (with the reason printed) if it cannot be run.
-fn run_cdisort(python: &str, problems: &[ProblemJson]) -> Option<Vec<(f64, Solution)>> {
+/// Each problem is timed by the same rule as ours (at least 20 repeats and `min_time_s`).
+fn run_cdisort(
+    python: &str,
+    problems: &[ProblemJson],
+    min_time_s: f64,
+) -> Option<Vec<(f64, Solution)>> {
     let script = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/notebooks/nanodisort_driver.py"
     );
     let mut child = match Command::new(python)
         .arg(script)
-        .args(["--time", "30"])
+        .args(["--time", "20", &min_time_s.to_string()])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -233,9 +238,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     println!(
         "'nadir' = fluxes + radiance at umu = ±1 (m = 0 only), 'full' = 8 umu x 5 phi x all levels;"
     );
-    println!(
-        "times: minimum over repeated solves (chimes-rt: >= 20 and 0.2 s; cdisort: 30 repeats);"
-    );
+    println!("times: minimum over repeated solves (each: >= 20 solves and --min-time-s);");
     println!(
         "ratio = cdisort / chimes-rt at the same streams; eq-err = the fastest cdisort run whose flux and"
     );
@@ -254,7 +257,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             cd_problems.push(nadir(with_streams(base.clone(), n)));
             cd_problems.push(with_streams(base.clone(), n));
         }
-        let cd = run_cdisort(&python, &cd_problems);
+        let cd = run_cdisort(&python, &cd_problems, args.min_time_s);
         println!(
             "case: {}",
             if name == "aerosol" {
