@@ -3,7 +3,7 @@
 use crate::RtError;
 use crate::bvp::{BlockSweep, BoundarySystem};
 use crate::correction;
-use crate::dense::{ACC_MAX, Dim, dot, with_streams};
+use crate::dense::{ACC_MAX, Dim, accumulate, dot, with_streams};
 use crate::homogeneous::{LayerMode, ModeGeometry, split_parity, transpose_parity};
 use crate::integrate::{LayerSource, Segment, segment_source};
 use crate::legendre::{AssocLegendreTable, LegendreTable};
@@ -371,12 +371,14 @@ impl Solver {
         let nn = nd.get();
         let n2 = 2 * nn;
         let lm = &self.modes[lc];
-        let e_dl = &self.seg_exp.lay_k[lc * nn..(lc + 1) * nn];
+        let e_dl = &self.seg_exp.lay_k[lc * nn..][..nn];
         // row d: the +k columns `G⁺_j(d)`, then the -k columns, which have the hemispheres swapped
-        for d in 0..n2 {
+        // (rows as `chunks_exact` and `[..nn]`: lengths the compiler knows)
+        let gt = &lm.gt[..n2 * nn];
+        for (d, orow) in out[..n2 * n2].chunks_exact_mut(n2).enumerate() {
             let ds = if d < nn { d + nn } else { d - nn };
-            let (gd, gs) = (&lm.gt[d * nn..(d + 1) * nn], &lm.gt[ds * nn..(ds + 1) * nn]);
-            let (left, right) = out[d * n2..(d + 1) * n2].split_at_mut(nn);
+            let (gd, gs) = (&gt[d * nn..][..nn], &gt[ds * nn..][..nn]);
+            let (left, right) = orow.split_at_mut(nn);
             // the products in a local array first (see `dense::accumulate`)
             let mut buf = [0.0f64; ACC_MAX];
             let (g, o, c, co) = if at_top {
@@ -450,16 +452,17 @@ impl Solver {
         let refl = if m0 { 2.0 * albedo } else { 0.0 };
         let mut rcol = std::mem::take(&mut self.rcol);
         rcol.clear();
+        rcol.resize(n2, 0.0);
         let tb = &bot[lc * nb..(lc + 1) * nb];
-        for col in 0..n2 {
-            let f: f64 = if refl != 0.0 {
-                (0..nn)
-                    .map(|l| self.c[l] * self.mu[l] * tb[(nn + l) * n2 + col])
-                    .sum()
-            } else {
-                0.0
-            };
-            rcol.push(refl * f);
+        if refl != 0.0 {
+            // Σ_l c_l μ_l (row nn + l) over whole rows, in the order of l (the same sums as column by
+            // column)
+            let terms = (tb[nn * n2..].chunks_exact(n2).enumerate())
+                .map(|(l, row)| (self.c[l] * self.mu[l], row));
+            accumulate(&mut rcol[..], terms);
+            for v in rcol.iter_mut() {
+                *v *= refl;
+            }
         }
         let z = &self.modes[lc].z;
         let zr: f64 = if refl != 0.0 {
@@ -508,22 +511,33 @@ impl Solver {
     /// hemispheres swapped), and the same three for the beam particular solution `Z`, at
     /// `colflux[lc * (3nn + 3)..]`; the conservative pair is handled in [`level_fluxes`](Self::level_fluxes).
     fn column_fluxes(&mut self, nl: usize) {
-        let nn = self.nn;
+        with_streams!(self.nn, |nd| self.column_fluxes_sized(nl, nd))
+    }
+
+    #[inline(always)]
+    fn column_fluxes_sized<D: Dim>(&mut self, nl: usize, nd: D) {
+        let nn = nd.get();
         let stride = 3 * nn + 3;
         self.colflux.clear();
         self.colflux.resize(nl * stride, 0.0);
         for lc in 0..nl {
             let lm = &self.modes[lc];
-            let cf = &mut self.colflux[lc * stride..(lc + 1) * stride];
-            let (fu, rest) = cf.split_at_mut(nn);
-            let (fd, rest) = rest.split_at_mut(nn);
-            let (sum, fz) = rest.split_at_mut(nn);
-            for i in 0..nn {
+            let cf = &mut self.colflux[lc * stride..][..stride];
+            let (cfu, rest) = cf.split_at_mut(nn);
+            let (cfd, rest) = rest.split_at_mut(nn);
+            let (csum, fz) = rest.split_at_mut(nn);
+            // the sums in local arrays (see `dense::accumulate`) when they fit
+            let mut buf = [[0.0f64; ACC_MAX]; 3];
+            let local = nn <= ACC_MAX;
+            let [bu, bd, bs] = &mut buf;
+            let (fu, fd, sum) = if local {
+                (&mut bu[..nn], &mut bd[..nn], &mut bs[..nn])
+            } else {
+                (&mut *cfu, &mut *cfd, &mut *csum)
+            };
+            let (gus, gds) = lm.gt[..2 * nn * nn].split_at(nn * nn);
+            for (i, (gu, gd)) in gus.chunks_exact(nn).zip(gds.chunks_exact(nn)).enumerate() {
                 let (w, c) = (self.c[i] * self.mu[i], self.c[i]);
-                let (gu, gd) = (
-                    &lm.gt[i * nn..(i + 1) * nn],
-                    &lm.gt[(nn + i) * nn..(nn + i + 1) * nn],
-                );
                 let (zu, zd) = (lm.z[i], lm.z[nn + i]);
                 for j in 0..nn {
                     fu[j] += w * gu[j];
@@ -533,6 +547,11 @@ impl Solver {
                 fz[0] += w * zu;
                 fz[1] += w * zd;
                 fz[2] += c * (zu + zd);
+            }
+            if local {
+                cfu.copy_from_slice(&buf[0][..nn]);
+                cfd.copy_from_slice(&buf[1][..nn]);
+                csum.copy_from_slice(&buf[2][..nn]);
             }
         }
     }
