@@ -33,7 +33,7 @@
 //!   `vᵀv` of the reflector from its norm and the next QL `p` with the division last (one square
 //!   root and one division on the chain) gave ≈ 3 %.
 
-use crate::dense::{Dim, avx2_dispatch, axpy, dot, with_streams};
+use crate::dense::{ACC_MAX, Dim, accumulate_into, avx2_dispatch, axpy, dot, with_streams};
 
 /// Reusable work space and result of [`SymEigen::decompose`].
 #[derive(Debug, Clone, Default)]
@@ -238,7 +238,6 @@ impl SymEigen {
         let (head, a22) = a.split_at_mut((k + 1) * n);
         let x = &mut head[k * n + k + 1..(k + 1) * n];
         let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-        self.vf[k] = 0.0;
         if norm == 0.0 {
             e[k + 1] = 0.0;
             beta[k] = 0.0;
@@ -252,12 +251,21 @@ impl SymEigen {
         beta[k] = b;
         // v and w zero-padded to the columns `c0..` with `c0` the multiple of 4 at or below `k + 1`, so
         // that the loops below run over whole 4-element groups: the padded columns change by exactly
-        // zero
-        self.vf[k + 1..].copy_from_slice(x);
+        // zero. They are held in local arrays (up to `ACC_MAX` columns), which the compiler knows the
+        // rows of `A22` do not alias (see `dense::accumulate`), so the rank-2 update stays in vector
+        // registers.
         let c0 = (k + 1) & !3;
-        let (vf, wf) = (&self.vf[c0..n], &mut self.wf[c0..n]);
-        let o = k + 1 - c0;
+        let (o, m) = (k + 1 - c0, n - c0);
+        let (mut vl, mut wl) = ([0.0f64; ACC_MAX], [0.0f64; ACC_MAX]);
+        let (vf, wf) = if m <= ACC_MAX {
+            (&mut vl[..m], &mut wl[..m])
+        } else {
+            (&mut self.vf[c0..n], &mut self.wf[c0..n])
+        };
+        vf[..o].fill(0.0);
+        vf[o..].copy_from_slice(x);
         wf[..o].fill(0.0);
+        let vf = &*vf;
         // p = β A22 v, w = p - (β pᵀv / 2) v, A22 -= v wᵀ + w vᵀ
         for (i, row) in a22.chunks_exact(n).enumerate() {
             wf[o + i] = b * dot(&row[c0..n], vf);
@@ -266,9 +274,10 @@ impl SymEigen {
         for (wi, vi) in wf[o..].iter_mut().zip(&vf[o..]) {
             *wi -= kk * vi;
         }
+        let wf = &*wf;
         for (i, row) in a22.chunks_exact_mut(n).enumerate() {
             let (vi, wi) = (vf[o + i], wf[o + i]);
-            for ((r, vj), wj) in row[c0..n].iter_mut().zip(vf).zip(wf.iter()) {
+            for ((r, vj), wj) in row[c0..n].iter_mut().zip(vf).zip(wf) {
                 *r -= vi * wj + wi * vj;
             }
         }
@@ -305,11 +314,15 @@ impl SymEigen {
         let v = &self.v[k * n + k + 1..(k + 1) * n];
         let c0 = (k + 1) & !3;
         let s = &mut self.p[c0..n];
-        s.fill(0.0);
         let qs = &mut self.vectors[(k + 1) * n..];
-        for (vi, row) in v.iter().zip(qs.chunks_exact(n)) {
-            axpy(s, *vi, &row[c0..n]);
-        }
+        // `s` formed in a local array (`accumulate_into`: the same sums, vectorised)
+        accumulate_into(
+            s,
+            v.iter()
+                .zip(qs.chunks_exact(n))
+                .map(|(&vi, row)| (vi, &row[c0..n])),
+        );
+        let s = &*s;
         for (vi, row) in v.iter().zip(qs.chunks_exact_mut(n)) {
             axpy(&mut row[c0..n], -b * vi, s);
         }
