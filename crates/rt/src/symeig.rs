@@ -206,9 +206,9 @@ impl SymEigen {
         // which keeps the small eigenvalues of the solver's graded matrices accurate
         self.v.clear();
         self.v.extend(a[..n * n].iter().rev());
-        self.values.clear();
+        // every entry of the work vectors below is written before it is read: only the lengths
+        // are set (no zeroing once they have the size)
         self.values.resize(n, 0.0);
-        self.e.clear();
         self.e.resize(n, 0.0);
         if n <= 1 {
             self.vectors.clear();
@@ -216,14 +216,9 @@ impl SymEigen {
             self.values.copy_from_slice(&a[..n]);
             return false;
         }
-        self.beta.clear();
-        self.beta.resize(n, 0.0);
-        self.p.clear();
-        self.p.resize(n, 0.0);
-        self.vf.clear();
-        self.vf.resize(n, 0.0);
-        self.wf.clear();
-        self.wf.resize(n, 0.0);
+        for w in [&mut self.beta, &mut self.p, &mut self.vf, &mut self.wf] {
+            w.resize(n, 0.0);
+        }
         true
     }
 
