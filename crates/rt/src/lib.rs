@@ -75,20 +75,32 @@
 //! streams; the errors against the 64-stream reference agree with cdisort's to the printed digits
 //! (same delta-M + TMS/IMS), so the equal-error ratio printed by the bench (cdisort's fastest run that
 //! is at least as accurate as ours) is the same-streams ratio. The solver is reused between solves,
-//! as the atmosphere model does (one [`Solver`] per thread). Four versions ago → three → two →
-//! previous → this one (the two before last measured in the same runs, at a load average of 4.7
+//! as the atmosphere model does (one [`Solver`] per thread). Five versions ago → four → three →
+//! two → previous → this one (the last two measured in the same runs at a load average of 2.4–2.5,
+//! previous 6.2 / 7.0, 5.1 / 5.4, 5.1 / 5.0, 5.3 / 5.4 for fluxes + nadir, see below; before that, the two before last measured in the same runs, at a load average of 4.7
 //! and again at 7.5 on the 2 cores, with the same ratios; the last, the second batch of the `m = 0`
 //! work below, at a load of 3.6; earlier states of that batch gave 5.1–5.2 / 5.4 at 8 and 5.1–5.2
 //! / 4.9–5.0 at 16 streams):
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 → 6.3 / 7.2 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 → 4.3 / 4.4 |
-//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 → 5.3 / 5.5 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 → 3.6 / 3.8 |
-//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 → 5.2 / 5.0 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 → 3.3 / 3.4 |
-//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 → 5.6 / 5.4 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 → 3.4 / 3.6 |
+//! | 4  → 6.3 / 7.0 | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 → 6.3 / 7.2 → 4.2 / 4.4 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 → 4.3 / 4.4 |
+//! | 8  → 5.0 / 5.3 | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 → 5.3 / 5.5 → 3.6 / 3.8 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 → 3.6 / 3.8 |
+//! | 16 → 5.1–5.2 / 5.0 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 → 5.2 / 5.0 → 3.3–3.4 / 3.3–3.4 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 → 3.3 / 3.4 |
+//! | 32 → 5.5 / 5.3–5.4 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 → 5.6 / 5.4 → 3.4–3.5 / 3.6 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 → 3.4 / 3.6 |
 //!
-//! This version holds two changes: the work removed from the `m = 0` path outside the eigen-solver
+//! This version keeps the eigen-solver's Householder vectors `v`, `w` and the sums of the `Q`
+//! accumulation in local arrays (which the compiler knows the matrix rows do not alias, so the
+//! rank-2 update and the accumulation stay in vector registers) and no longer zeroes its work
+//! vectors per call (every entry is written before it is read); the same operations, so the same
+//! numbers bit for bit. Instructions per solve (callgrind, aerosol nadir, `examples/rt_loop`) at 16
+//! streams 107.6k → 105.8k (`decompose_pair` 31.6k → 29.8k), 8 streams −0.4k, 32 streams −3.2k.
+//! Wall time (same runs, minimum over repeats): 16 streams unchanged within the noise (aerosol
+//! 8.1 → 8.0–8.1 µs, cloud 7.8–7.9 → 7.9 µs; the solve is bound by the latency of the QL rotations
+//! and the pivoted eliminations, not by these instructions), 32 streams aerosol 30.6 → 29.4–29.5 µs
+//! (cloud unchanged). The cloud at 16 streams therefore stays at 5.0×, without the margin asked for.
+//!
+//! The previous version held two changes: the work removed from the `m = 0` path outside the eigen-solver
 //! (below) and the eigen-solver's pairs ([`symeig`]). Own time per solve, fluxes + nadir, aerosol,
 //! previous → with the first → with both (same runs): 1.8 → 1.5 → 1.5 µs (4 streams, a `2 × 2`
 //! Jacobi rotation, unchanged), 4.3 → 3.7 → 3.4 µs (8), 11.8 → 10.8 → 9.7 µs (16), 44.6 → 42.5 →
