@@ -77,17 +77,17 @@
 //! is at least as accurate as ours) is the same-streams ratio. The solver is reused between solves,
 //! as the atmosphere model does (one [`Solver`] per thread). Five versions ago → four → three →
 //! two → previous → this one (the last two measured in the same runs at a load average of 2.4–2.5,
-//! previous 6.2 / 7.0, 5.1 / 5.4, 5.1 / 5.0, 5.3 / 5.4 for fluxes + nadir, see below; before that, the two before last measured in the same runs, at a load average of 4.7
-//! and again at 7.5 on the 2 cores, with the same ratios; the last, the second batch of the `m = 0`
-//! work below, at a load of 3.6; earlier states of that batch gave 5.1–5.2 / 5.4 at 8 and 5.1–5.2
-//! / 4.9–5.0 at 16 streams):
+//! the previous version there at 6.2 / 7.0, 5.1 / 5.4, 5.1 / 5.0, 5.3 / 5.4 for fluxes + nadir and
+//! 4.2 / 4.4, 3.6 / 3.8, 3.4 / 3.3–3.4, 3.4–3.5 / 3.6 for the full field, see below; the three
+//! before it at loads of 4.7 and 7.5 with the same ratios, and 3.6; earlier states of that last
+//! batch gave 5.1–5.2 / 5.4 at 8 and 5.1–5.2 / 4.9–5.0 at 16 streams):
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
-//! | 4  → 6.3 / 7.0 | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 → 6.3 / 7.2 → 4.2 / 4.4 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 → 4.3 / 4.4 |
-//! | 8  → 5.0 / 5.3 | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 → 5.3 / 5.5 → 3.6 / 3.8 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 → 3.6 / 3.8 |
-//! | 16 → 5.1–5.2 / 5.0 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 → 5.2 / 5.0 → 3.3–3.4 / 3.3–3.4 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 → 3.3 / 3.4 |
-//! | 32 → 5.5 / 5.3–5.4 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 → 5.6 / 5.4 → 3.4–3.5 / 3.6 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 → 3.4 / 3.6 |
+//! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 → 6.3 / 7.2 → 6.3 / 7.0 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 → 4.3 / 4.4 → 4.2 / 4.4 |
+//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 → 5.3 / 5.5 → 5.0 / 5.3 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 → 3.6 / 3.8 → 3.6 / 3.8 |
+//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 → 5.2 / 5.0 → 5.1–5.2 / 5.0 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 → 3.3 / 3.4 → 3.3–3.4 / 3.3–3.4 |
+//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 → 5.6 / 5.4 → 5.5 / 5.3–5.4 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 → 3.4 / 3.6 → 3.4–3.5 / 3.6 |
 //!
 //! This version keeps the eigen-solver's Householder vectors `v`, `w` and the sums of the `Q`
 //! accumulation in local arrays (which the compiler knows the matrix rows do not alias, so the
