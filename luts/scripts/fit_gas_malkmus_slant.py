@@ -43,7 +43,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, __import__("os").path.dirname(__import__("os").path.abspath(__file__)))
-from gas_model import D, paths, read  # noqa: E402  (AFGL profiles and path amounts as chimes computes them)
+from gas_model import D, paths, read, slant_table  # noqa: E402  (AFGL profiles and path amounts as chimes computes them)
 
 
 # --- data ---
@@ -52,15 +52,8 @@ rep = np.array(r, float)
 wl = rep[:, 0]
 col = {n: rep[:, h.index(n)] for n in h[1:]}
 
-hs, rs = read(D + "gas_transmittance_6sv11_slant.csv")
-cases = []
-for x in rs:
-    if tuple(x[:4]) not in cases:
-        cases.append(tuple(x[:4]))
-six = {}
-for c in cases:
-    rows = sorted(([float(v) for v in x[4:]] for x in rs if tuple(x[:4]) == c), key=lambda v: v[0])
-    six[c] = np.array(rows)
+six, six_cols = slant_table()
+cases = list(six)
 wl6 = six[cases[0]][:, 0]
 case_paths = {c: paths(c[0], float(c[1]), float(c[2]), float(c[3])) for c in cases}
 
@@ -153,7 +146,7 @@ def six_prod(gases, d_only=None):
         for d in DIRS:
             prod = np.ones(len(wl6))
             for g in gases:
-                prod *= six[c][:, hs.index(f"t_{g}_{d}") - 4]
+                prod *= six[c][:, six_cols.index(f"t_{g}_{d}")]
             out.append(prod)
     return np.array(out)
 
@@ -162,7 +155,7 @@ POINTS = [(c, d) for c in cases for d in DIRS]
 # window cells per path: 6S's transmittance of all gases > 0.9 at every 0.5-nm sample of the cell. Only there do
 # the 1-nm sub-bins enter the cost (the monochromatic comparisons are made in windows; inside bands a single
 # (B0, c) per cell cannot follow 6S's piecewise-constant bands at 1 nm, and the cell means are what counts)
-_all = np.array([[six[c][:, hs.index(f"t_all_{d}") - 4] for d in DIRS] for c in cases]).reshape(len(POINTS), -1)
+_all = np.array([[six[c][:, six_cols.index(f"t_all_{d}")] for d in DIRS] for c in cases]).reshape(len(POINTS), -1)
 WINDOW = np.array([[(_all[p][TW[j] > 0] > 0.9).all() for p in range(len(POINTS))] for j in range(len(CENTRES))])
 # cells whose centre 6S sample has T > 0.9 on that path (the criterion of the monochromatic test rows)
 CENTRE_WINDOW = np.array([_all[:, np.argmin(np.abs(wl6 - c))] > 0.9 for c in CENTRES])
