@@ -21,7 +21,7 @@
 //! `≈ 36 nn³` per layer for the band LU with bandwidths `3nn - 1` (LINPACK `gbfa`, DISORT's choice)
 //! and `≈ 43 nn³` for the dense LU of two layers.
 use crate::banded::{BandMatrix, Singular};
-use crate::dense::{Dim, Fixed, avx2_dispatch, with_streams};
+use crate::dense::{Dim, Fixed, accumulate, avx2_dispatch, with_streams};
 
 /// Work space of the block sweep, reused between modes and solves.
 #[derive(Debug, Clone, Default)]
@@ -222,9 +222,9 @@ impl BlockSweep {
                     let (trow, arow) = (&tb[d * n2..(d + 1) * n2], &mut a[d * n2..(d + 1) * n2]);
                     let (left, right) = arow.split_at_mut(nn);
                     left.copy_from_slice(&trow[nn..]);
-                    for (k, &t) in trow[..nn].iter().enumerate() {
-                        axpy(left, t, &rl[k * nn..(k + 1) * nn]);
-                    }
+                    // (in a local array: the rows of `rl` may alias `left` as far as the compiler
+                    // knows; the same operations, see `dense::accumulate`)
+                    accumulate(left, trow[..nn].iter().copied().zip(rl.chunks_exact(nn)));
                     for (r, v) in right.iter_mut().zip(&ta[d * n2..d * n2 + nn]) {
                         *r = -v;
                     }
@@ -324,16 +324,15 @@ impl BlockSweep {
                     let (trow, arow) = (&tbl[d * n2..(d + 1) * n2], &mut a[d * n2..(d + 1) * n2]);
                     let (left, right) = arow.split_at_mut(nn);
                     left.copy_from_slice(&trow[nn..]);
-                    for (k, &t) in trow[..nn].iter().enumerate() {
-                        axpy(left, t, &rl[k * nn..(k + 1) * nn]);
-                    }
+                    accumulate(left, trow[..nn].iter().copied().zip(rl.chunks_exact(nn)));
                     let arow_t = &ta[d * n2..(d + 1) * n2];
                     for (r, v) in right.iter_mut().zip(&arow_t[..nn]) {
                         *r = -v;
                     }
-                    for (k, &t) in arow_t[nn..].iter().enumerate() {
-                        axpy(right, -t, &qm[k * nn..(k + 1) * nn]);
-                    }
+                    accumulate(
+                        right,
+                        arow_t[nn..].iter().map(|&t| -t).zip(qm.chunks_exact(nn)),
+                    );
                     xs[d] = jump[d] - dot(&trow[..nn], vl) + dot(&arow_t[nn..], qv);
                 }
             }
