@@ -8,7 +8,7 @@
 //! Storage is by column: element `(i, j)` of the matrix lives at `abd[j * lda + (ml + mu + i - j)]`,
 //! `lda = 2 ml + mu + 1`; the top `ml` rows of each column hold the fill-in from row interchanges.
 
-use crate::dense::Dim;
+use crate::dense::{Dim, accumulate};
 
 /// A square banded matrix with `ml` sub- and `mu` super-diagonals, reusable between solves.
 #[derive(Debug, Clone, Default)]
@@ -270,6 +270,9 @@ impl BandMatrix {
     pub fn solve_many_sized<D: Dim, W: Dim>(&self, b: &mut [f64], n: D, nrhs: W) {
         debug_assert!(self.dense && n.get() == self.n);
         let (n, nrhs) = (n.get(), nrhs.get());
+        if nrhs == 0 {
+            return;
+        }
         let a = &self.abd;
         for k in 0..n {
             let p = self.ipvt[k];
@@ -281,24 +284,18 @@ impl BandMatrix {
         for i in 1..n {
             let (done, rest) = b.split_at_mut(i * nrhs);
             let bi = &mut rest[..nrhs];
-            for (k, &l) in a[i * n..i * n + i].iter().enumerate() {
-                if l != 0.0 {
-                    for (x, y) in bi.iter_mut().zip(&done[k * nrhs..(k + 1) * nrhs]) {
-                        *x -= l * y;
-                    }
-                }
-            }
+            // `x - l y` as `x + (-l) y` (the same number) in a local array, which the compiler
+            // knows the other rows of `b` do not alias (see `dense::accumulate`)
+            let terms = a[i * n..i * n + i].iter().zip(done.chunks_exact(nrhs));
+            accumulate(bi, terms.filter(|(l, _)| **l != 0.0).map(|(&l, y)| (-l, y)));
         }
         for i in (0..n).rev() {
             let (head, tail) = b.split_at_mut((i + 1) * nrhs);
             let bi = &mut head[i * nrhs..];
-            for (k, &u) in a[i * n + i + 1..(i + 1) * n].iter().enumerate() {
-                if u != 0.0 {
-                    for (x, y) in bi.iter_mut().zip(&tail[k * nrhs..(k + 1) * nrhs]) {
-                        *x -= u * y;
-                    }
-                }
-            }
+            let terms = a[i * n + i + 1..(i + 1) * n]
+                .iter()
+                .zip(tail.chunks_exact(nrhs));
+            accumulate(bi, terms.filter(|(u, _)| **u != 0.0).map(|(&u, y)| (-u, y)));
             let inv = 1.0 / a[i * n + i];
             for x in bi.iter_mut() {
                 *x *= inv;

@@ -76,19 +76,20 @@
 //! (same delta-M + TMS/IMS), so the equal-error ratio printed by the bench (cdisort's fastest run that
 //! is at least as accurate as ours) is the same-streams ratio. The solver is reused between solves,
 //! as the atmosphere model does (one [`Solver`] per thread). Five versions ago → four → three →
-//! two → previous → this one (the last two measured in the same runs at a load average of 2.4–2.9,
-//! the previous version there at 6.2 / 7.0, 5.1 / 5.4, 5.1 / 5.0, 5.3 / 5.4 for fluxes + nadir and
-//! 4.2 / 4.4, 3.6 / 3.8, 3.4 / 3.3–3.4, 3.4–3.5 / 3.6 for the full field, see below; at 32 streams
-//! one run of each was preempted (aerosol 5.0 and 4.8×, full field 2.8×), the best are shown; the three
+//! two → previous → this one (the last two measured in runs at a load average of 2.4–4.1 that
+//! also timed the intermediate states, see below; the previous version there at 6.2 / 7.0,
+//! 5.1 / 5.4, 5.1 / 5.0, 5.3 / 5.4 for fluxes + nadir and 4.2 / 4.4, 3.6 / 3.8, 3.4 / 3.3–3.4,
+//! 3.4–3.5 / 3.6 for the full field; runs visibly preempted at that load, e.g. one with 8.4 µs for
+//! the cloud at 16 streams, are left out; the three
 //! before it at loads of 4.7 and 7.5 with the same ratios, and 3.6; earlier states of that last
 //! batch gave 5.1–5.2 / 5.4 at 8 and 5.1–5.2 / 4.9–5.0 at 16 streams):
 //!
 //! | nstr | fluxes + nadir, aerosol / cloud | full field, aerosol / cloud |
 //! |---|---|---|
 //! | 4  | 2.2 / 2.2 → 4.2 / 4.5 → 5.3 / 5.8 → 6.3 / 7.1 → 6.3 / 7.2 → 6.3 / 7.0–7.1 | 2.2 / 2.1 → 3.9 / 3.9 → 4.1 / 4.2 → 4.2 / 4.4 → 4.3 / 4.4 → 4.2 / 4.4 |
-//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 → 5.3 / 5.5 → 5.0 / 5.2–5.3 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 → 3.6 / 3.8 → 3.6 / 3.8 |
-//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 → 5.2 / 5.0 → 5.2 / 5.1 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 → 3.3 / 3.4 → 3.3–3.4 / 3.4 |
-//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 → 5.6 / 5.4 → 5.8 / 5.5 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 → 3.4 / 3.6 → 3.6 / 3.6 |
+//! | 8  | 2.2 / 2.2 → 3.1 / 3.1 → 3.8 / 3.9 → 4.8 / 5.1 → 5.3 / 5.5 → 5.1 / 5.3–5.4 | 2.1 / 2.0 → 2.8 / 2.9 → 3.2 / 3.3 → 3.5 / 3.7 → 3.6 / 3.8 → 3.6 / 3.8 |
+//! | 16 | 2.2 / 2.2 → 2.9 / 2.8 → 3.5 / 3.4 → 4.3 / 4.2 → 5.2 / 5.0 → 5.3 / 5.2 | 1.8 / 1.8 → 2.3 / 2.2 → 2.7 / 2.7 → 3.0 / 3.0 → 3.3 / 3.4 → 3.4 / 3.4 |
+//! | 32 | 2.4 / 2.4 → 3.3 / 3.2 → 3.6 / 3.5 → 4.4 / 4.3 → 5.6 / 5.4 → 5.9–6.0 / 5.7–5.8 | 1.7 / 1.6 → 2.2 / 2.3 → 2.6 / 2.6 → 2.8 / 2.8 → 3.4 / 3.6 → 3.6 / 3.7 |
 //!
 //! This version keeps the eigen-solver's Householder vectors `v`, `w` and the sums of the `Q`
 //! accumulation in local arrays (which the compiler knows the matrix rows do not alias, so the
@@ -103,8 +104,12 @@
 //! 8.1 → 8.0–8.1 µs, cloud 7.8–7.9 → 7.9 µs: the solve is bound by the latency of the QL
 //! rotations and the pivoted eliminations) and gave 30.6 → 29.4 µs for the aerosol at 32 streams;
 //! the sweep's then cloud 7.9 → 7.7 µs at 16 streams (5.0 → 5.1×, both runs) and 29.4 → 28.7 µs
-//! at 32, the aerosol at 16 streams unchanged (8.0 µs). The cloud at 16 streams is thus 2.5 %
-//! faster, short of the 4–6 % margin asked for.
+//! at 32, the aerosol at 16 streams unchanged (8.0 µs). Last, the dense LU's forward and back
+//! substitution of many right-hand sides ([`banded`], used by the sweep) subtracts the rows the
+//! same way (`x + (-l) y`, the same number as `x - l y`): 105.5k → 104.0k instructions
+//! (`BlockSweep::solve` 19.8k → 18.6k); cloud 7.7–7.8 → 7.6 µs at 16 streams (5.2×), aerosol
+//! 8.0 → 7.8 µs (5.3×), 32 streams 28.5 → 27.2–27.5 µs. In all, the cloud at 16 streams is
+//! ≈ 4 % faster (7.9 → 7.6 µs, 5.0 → 5.2×) and the aerosol ≈ 4 % (8.1 → 7.8 µs).
 //!
 //! The previous version held two changes: the work removed from the `m = 0` path outside the eigen-solver
 //! (below) and the eigen-solver's pairs ([`symeig`]). Own time per solve, fluxes + nadir, aerosol,
