@@ -324,6 +324,27 @@ fn reused_solver_gives_the_same_answers() {
     assert_eq!(a2, solve(&p2).unwrap());
 }
 
+/// The solver keeps the Legendre tables of a geometry between solves: a change of only μ0, or of only
+/// the user angles, at the same streams must not reuse them.
+#[test]
+fn reused_solver_follows_a_change_of_sun_or_view_alone() {
+    let layers = vec![
+        layer(0.1, 1.0, PhaseFunction::Rayleigh),
+        layer(0.4, 0.9, hg(0.7)),
+    ];
+    // m = 0 only, so consecutive solves meet the same mode (a full field ends on the last mode)
+    let mut p1 = problem(layers.clone(), 16, 0.8, 0.05);
+    p1.mode = OutputMode::FluxesAndAzimuthAveraged;
+    let mut p2 = p1.clone();
+    p2.umu0 = 0.45;
+    let mut p3 = p1.clone();
+    p3.umu = vec![-0.9, -0.3, 0.25, 0.7];
+    let mut solver = Solver::new();
+    for p in [&p1, &p2, &p3, &p1, &p1] {
+        assert_eq!(solver.solve(p).unwrap(), solve(p).unwrap());
+    }
+}
+
 #[test]
 fn invalid_inputs_name_the_field() {
     let base = problem(vec![layer(0.3, 0.9, hg(0.7))], 16, 0.8, 0.05);
