@@ -8,6 +8,7 @@ use chimes::atmosphere::csv_table::Table;
 use chimes::atmosphere::gas::{GasBins, GasColumns, sixs_band_interval_nm};
 use chimes::atmosphere::profiles::{ProfileKind, profile};
 use chimes::atmosphere::rayleigh;
+use chimes::atmosphere::{AtmosphereConfig, AtmosphereModel};
 
 /// What a monochromatic 6S value stands for (`sixs_band_interval_nm`), checked on 6S's own output: 6S's white-panel
 /// runs every 0.5 nm in 66 in-band windows (tests/data/sixs_inband_10nm_mls_aot0p2.csv). Runs that snap to one
@@ -67,6 +68,25 @@ fn sixs_values_stand_for_the_10_cm1_interval_of_the_2p5_nm_grid_point() {
 }
 
 /// miepython 3.3.0 on the same Hale & Querry index, gamma r_eff 10 µm, v_eff 0.1: spectral shape of Cext, ssa, g.
+/// A model built on given intervals keeps them when it is asked for a configuration of another structure (here
+/// other solver settings, which rebuild the tables): the spectrum stays on the model's wavelengths.
+#[test]
+fn model_on_intervals_keeps_its_wavelengths_when_rebuilt() {
+    let cfg = AtmosphereConfig::selene();
+    let wl = [550.0, 1710.0];
+    let iv: Vec<(f64, f64)> = wl.iter().map(|&l| sixs_band_interval_nm(l)).collect();
+    let model = AtmosphereModel::on_intervals(&cfg, &wl, &iv).unwrap();
+    let mut other = cfg.clone();
+    other.solver.streams = 16;
+    let rebuilt = model.compute(&other).unwrap();
+    assert_eq!(rebuilt.wavelength_nm, wl);
+    let direct = AtmosphereModel::on_intervals(&other, &wl, &iv)
+        .unwrap()
+        .compute(&other)
+        .unwrap();
+    assert_eq!(rebuilt, direct);
+}
+
 #[test]
 fn cloud_droplets_match_miepython_table() {
     let t = Table::parse(

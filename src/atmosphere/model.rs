@@ -57,6 +57,9 @@ pub struct AtmosphereModel {
     pub(crate) e_toa: Vec<f64>,
     pub(crate) bins: GasBins,
     pub(crate) cloud_optics: Option<CloudOptics>,
+    /// The averaging intervals of a model built by [`AtmosphereModel::on_intervals`] (kept so that a
+    /// configuration of another structure is rebuilt on the same wavelengths).
+    intervals_nm: Option<Vec<(f64, f64)>>,
 }
 
 pub(crate) fn same_structure(a: &AtmosphereConfig, b: &AtmosphereConfig) -> bool {
@@ -86,6 +89,7 @@ impl AtmosphereModel {
             e_toa,
             bins,
             cloud_optics,
+            intervals_nm: None,
         })
     }
 
@@ -116,6 +120,7 @@ impl AtmosphereModel {
             .map(|&(a, b)| toa_irradiance_w_m2_um(&[0.5 * (a + b)], b - a, day)[0])
             .collect();
         model.bins = GasBins::from_intervals(intervals_nm);
+        model.intervals_nm = Some(intervals_nm.to_vec());
         Ok(model)
     }
 
@@ -128,7 +133,11 @@ impl AtmosphereModel {
     /// more threads: the coarse nodes are solved in parallel).
     pub fn compute(&self, cfg: &AtmosphereConfig) -> Result<AtmosphereSpectrum> {
         if !same_structure(&self.cfg, cfg) {
-            return AtmosphereModel::new(cfg)?.compute(cfg);
+            let rebuilt = match &self.intervals_nm {
+                Some(iv) => AtmosphereModel::on_intervals(cfg, &self.grid_nm, iv)?,
+                None => AtmosphereModel::new(cfg)?,
+            };
+            return rebuilt.compute(cfg);
         }
         cfg.validate()?;
         let state = State::new(self, cfg)?;

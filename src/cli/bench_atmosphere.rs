@@ -8,6 +8,7 @@
 //! stored timing of this machine class (0.38 s per wavelength, 79.3 s for 211 wavelengths).
 use anyhow::Result;
 use chimes::atmosphere::config::AerosolModel;
+use chimes::atmosphere::gas::sixs_band_interval_nm;
 use chimes::atmosphere::{AtmosphereConfig, AtmosphereModel, AtmosphereSpectrum};
 use std::time::Instant;
 
@@ -120,17 +121,18 @@ fn run_sixs(args: &Args) -> std::result::Result<SixsRun, String> {
 }
 
 /// 95th percentile and median of |L_chimes/L_6S − 1| (white panel, on 6S's solar spectrum) over the 6S
-/// wavelengths outside absorption bands (6S two-way gas transmittance > 0.9).
-fn errors_vs_sixs(s: &AtmosphereSpectrum, six: &SixsRun) -> (f64, f64) {
+/// wavelengths outside absorption bands (6S two-way gas transmittance > 0.9). `on_sixs` is chimes evaluated on
+/// the supports of 6S's values (`AtmosphereModel::on_intervals`: one wavelength per 6S run, gas and solar
+/// irradiance over the 10 cm⁻¹ interval 6S returns there), since a 1-nm bin and a 6S band value of 0.3–6 nm
+/// differ by several % near lines.
+fn errors_vs_sixs(on_sixs: &AtmosphereSpectrum, six: &SixsRun) -> (f64, f64) {
     let mut e: Vec<f64> = Vec::new();
     for (k, &l) in six.wavelength_nm.iter().enumerate() {
-        if six.tg_two_way[k] <= 0.9 {
+        if six.tg_two_way[k] <= 0.9 || on_sixs.wavelength_nm.get(k) != Some(&l) {
             continue;
         }
-        let Some(i) = s.wavelength_nm.iter().position(|&w| (w - l).abs() < 1e-6) else {
-            continue;
-        };
-        let ours = s.radiance_lambertian_at(i, 0.99) * six.e0_w_m2_um[k] / s.e_toa_w_m2_um[i];
+        let ours =
+            on_sixs.radiance_lambertian_at(k, 0.99) * six.e0_w_m2_um[k] / on_sixs.e_toa_w_m2_um[k];
         e.push((ours / six.l_app_w_m2_sr_um[k] - 1.0).abs());
     }
     if e.is_empty() {
@@ -157,6 +159,17 @@ fn bench_case(
     let model = AtmosphereModel::new(&reference)?;
     let setup = t.elapsed().as_secs_f64();
     let (t_ref, spec_ref) = time_compute(&model, &reference, all, 1)?;
+    // the same atmosphere on the supports of 6S's values, for the "vs 6S" column (not timed)
+    let on_sixs = sixs
+        .map(|six| {
+            let iv: Vec<(f64, f64)> = six
+                .wavelength_nm
+                .iter()
+                .map(|&l| sixs_band_interval_nm(l))
+                .collect();
+            AtmosphereModel::on_intervals(base, &six.wavelength_nm, &iv)
+        })
+        .transpose()?;
     println!(
         "\n{name}: {} wavelengths 400–2500 nm; model set-up (tables, Mie) {:.1} ms",
         spec_ref.len(),
@@ -186,10 +199,13 @@ fn bench_case(
             let (t1, _) = time_compute(&model, &cfg, 1, args.repeat)?;
             let (tn, s) = time_compute(&model, &cfg, all, args.repeat)?;
             let (mw, mb, aw) = errors(&s, &spec_ref);
-            let vs6 = sixs.map_or("-".to_string(), |six| {
-                let (p95, med) = errors_vs_sixs(&s, six);
-                format!("{:.2}%/{:.2}%", p95 * 100.0, med * 100.0)
-            });
+            let vs6 = match (sixs, &on_sixs) {
+                (Some(six), Some(m6)) => {
+                    let (p95, med) = errors_vs_sixs(&m6.compute(&cfg)?, six);
+                    format!("{:.2}%/{:.2}%", p95 * 100.0, med * 100.0)
+                }
+                _ => "-".to_string(),
+            };
             println!(
                 "{streams:>7} {step:>9} {:>11.1} {:>11.1} {:>9.0} {:>11.3}% {:>11.3}% {:>11.4}% {vs6:>14}",
                 t1 * 1e3,
