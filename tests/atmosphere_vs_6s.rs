@@ -245,6 +245,10 @@ fn embedded_atmosphere_vs_6s() {
         "L white, Tg>0.97, AOT<=0.4, no O2-O2",
         "L white, Tg>0.97, AOT 0.8, no O2-O2",
         "L black, Tg>.97, AOT<=.4, jump/O2-O2 rem.",
+        "L white, Tg>0.9, AOT<=0.4, no O2-O2",
+        "L white, Tg>0.9, AOT 0.8, no O2-O2",
+        "L black, Tg>0.9, AOT<=.4, jump/O2-O2 rem.",
+        "L black, Tg>0.9, AOT 0.8, jump/O2-O2 rem.",
     ];
     let mut st: Vec<Stat> = names.iter().map(|_| Stat::default()).collect();
     let mut path_fail = 0usize;
@@ -329,15 +333,22 @@ fn embedded_atmosphere_vs_6s() {
                 } else {
                     0.0
                 };
+                let l_no_o4 = |rho: f64| {
+                    spec_no_o4.radiance_lambertian_at(i, rho) / spec_no_o4.e_toa_w_m2_um[i] * e0
+                };
+                // like with like on the issue's whole Tg > 0.9 set: no O2–O2 (6S has none), 6S's jump removed
+                let k9 = if case.aot <= 0.4 { 34 } else { 35 };
+                st[k9].add(rel(l_no_o4(0.99), r[c("L_app_rho0p99_W_m2_sr_um")]), at);
+                st[k9 + 2].add(
+                    rel(l_no_o4(0.02), r[c("L_app_rho0p02_W_m2_sr_um")] - jump),
+                    at,
+                );
                 if tg2 > 0.97 {
                     let k = if case.aot <= 0.4 { 21 } else { 23 };
                     st[k].add(rel(lw, r[c("L_app_rho0p99_W_m2_sr_um")]), at);
                     st[k + 1].add(rel(lb, r[c("L_app_rho0p02_W_m2_sr_um")]), at);
                     let kj = if case.aot <= 0.4 { 26 } else { 27 };
                     st[kj].add(rel(lb, r[c("L_app_rho0p02_W_m2_sr_um")] - jump), at);
-                    let l_no_o4 = |rho: f64| {
-                        spec_no_o4.radiance_lambertian_at(i, rho) / spec_no_o4.e_toa_w_m2_um[i] * e0
-                    };
                     let kw = if case.aot <= 0.4 { 31 } else { 32 };
                     st[kw].add(rel(l_no_o4(0.99), r[c("L_app_rho0p99_W_m2_sr_um")]), at);
                     if case.aot <= 0.4 {
@@ -507,6 +518,17 @@ fn embedded_atmosphere_vs_6s() {
         st[31].max,
         st[32].max,
         st[33].max
+    );
+    // The same like-with-like comparison on the issue's own set (6S Tg > 0.9 at λ and λ ± 10 nm, 1665 + 337 rows):
+    // every row within the targets — white max 1.6 % (AOT <= 0.4, target 2 %) / 1.7 % (AOT 0.8, target 4 %), black
+    // max 1.7 % / 1.8 % (570–590 nm, ozone's Chappuis band, where 6S's and chimes' O3 differ by atmosphere).
+    assert!(
+        st[34].max < 0.02 && st[35].max < 0.04 && st[36].max < 0.02 && st[37].max < 0.04,
+        "Tg > 0.9 without O2-O2, jump removed: white max {} / {}, black max {} / {}",
+        st[34].max,
+        st[35].max,
+        st[36].max,
+        st[37].max
     );
     // In-band, issue 4's measure: 10-nm means of the white radiance where 6S Tg 0.3–0.9 (6S: trapezoid mean of 21
     // samples 0.5 nm apart, i.e. of its 2.5-nm grid points' intervals with weights 1/8, 1/4, 1/4, 1/4, 1/8; ours
