@@ -47,31 +47,32 @@ pub const ACC_MAX: usize = 32;
 /// order as the `axpy` sequence, so the same numbers.
 #[inline(always)]
 pub fn accumulate<'a>(out: &mut [f64], terms: impl IntoIterator<Item = (f64, &'a [f64])>) {
-    // the smallest local array that holds the row (one branch survives for a constant length)
-    match out.len() {
-        0..=4 => accumulate_in::<4>(out, terms),
-        5..=8 => accumulate_in::<8>(out, terms),
-        9..=16 => accumulate_in::<16>(out, terms),
-        17..=ACC_MAX => accumulate_in::<ACC_MAX>(out, terms),
-        _ => {
-            for (c, x) in terms {
-                axpy(out, c, x);
-            }
-        }
-    }
+    accumulate_rows::<false>(out, terms)
 }
 
 /// `out = Σ c_k x_k` (the sum started from zero, as [`accumulate`] on a zeroed `out`; `out` need not
 /// be zeroed).
 #[inline(always)]
 pub fn accumulate_into<'a>(out: &mut [f64], terms: impl IntoIterator<Item = (f64, &'a [f64])>) {
+    accumulate_rows::<true>(out, terms)
+}
+
+/// [`accumulate`] (`FROM_ZERO = false`) and [`accumulate_into`] (`true`) in the smallest local array
+/// that holds the row (one branch survives for a constant length).
+#[inline(always)]
+fn accumulate_rows<'a, const FROM_ZERO: bool>(
+    out: &mut [f64],
+    terms: impl IntoIterator<Item = (f64, &'a [f64])>,
+) {
     match out.len() {
-        0..=4 => accumulate_new::<4>(out, terms),
-        5..=8 => accumulate_new::<8>(out, terms),
-        9..=16 => accumulate_new::<16>(out, terms),
-        17..=ACC_MAX => accumulate_new::<ACC_MAX>(out, terms),
+        0..=4 => accumulate_local::<4, FROM_ZERO>(out, terms),
+        5..=8 => accumulate_local::<8, FROM_ZERO>(out, terms),
+        9..=16 => accumulate_local::<16, FROM_ZERO>(out, terms),
+        17..=ACC_MAX => accumulate_local::<ACC_MAX, FROM_ZERO>(out, terms),
         _ => {
-            out.fill(0.0);
+            if FROM_ZERO {
+                out.fill(0.0);
+            }
             for (c, x) in terms {
                 axpy(out, c, x);
             }
@@ -80,26 +81,15 @@ pub fn accumulate_into<'a>(out: &mut [f64], terms: impl IntoIterator<Item = (f64
 }
 
 #[inline(always)]
-fn accumulate_new<'a, const M: usize>(
+fn accumulate_local<'a, const M: usize, const FROM_ZERO: bool>(
     out: &mut [f64],
     terms: impl IntoIterator<Item = (f64, &'a [f64])>,
 ) {
     let mut buf = [0.0f64; M];
     let acc = &mut buf[..out.len()];
-    for (c, x) in terms {
-        axpy(acc, c, x);
+    if !FROM_ZERO {
+        acc.copy_from_slice(out);
     }
-    out.copy_from_slice(acc);
-}
-
-#[inline(always)]
-fn accumulate_in<'a, const M: usize>(
-    out: &mut [f64],
-    terms: impl IntoIterator<Item = (f64, &'a [f64])>,
-) {
-    let mut buf = [0.0f64; M];
-    let acc = &mut buf[..out.len()];
-    acc.copy_from_slice(out);
     for (c, x) in terms {
         axpy(acc, c, x);
     }
