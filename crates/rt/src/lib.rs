@@ -67,6 +67,14 @@
 //!
 //! # Speed (measured)
 //!
+//! **Summary** (final code, three consecutive `chimes bench rt` runs at a load average of 1.5; both
+//! solvers timed by the same rule, the shortest of at least 20 solves and 0.2 s): cdisort time / ours,
+//! aerosol / cloud, fluxes + nadir: 6.2–6.3 / 7.0–7.1 (4 streams), 5.1 / 5.3–5.4 (8), 5.3 / 5.1–5.2
+//! (16), 5.9–6.0 / 5.8–5.9 (32); full field 4.2 / 4.4, 3.6 / 3.8, 3.4 / 3.4, 3.6 / 3.7–3.8. The 5×
+//! goal holds at every stream count with a margin of 2–6 % at 8 and 16 streams; single runs on the
+//! shared machine can move either side by 10–20 % (VM neighbours), so judge by repeated runs. The
+//! history below records how each version was measured.
+//!
 //! `chimes bench rt` (two-layer aerosol / thin-cloud cases; cdisort 2.1.3 through `nanodisort` timed in
 //! the same run, called with the same outputs as ours — cdisort also solves only `m = 0` for
 //! `umu = [-1, 1]`, and gets its moments precomputed; minimum wall time over repeated solves, which
