@@ -79,18 +79,29 @@ impl AtmosphereModel {
         let width_nm = cfg.spectral.step_nm;
         let e_toa = toa_irradiance_w_m2_um(&grid_nm, width_nm, cfg.day_of_year()?);
         let bins = GasBins::new(&grid_nm, width_nm);
+        Ok(Self::with_tables(cfg, grid_nm, e_toa, bins, None))
+    }
+
+    /// The model from its output-grid tables (the configuration already validated).
+    fn with_tables(
+        cfg: &AtmosphereConfig,
+        grid_nm: Vec<f64>,
+        e_toa: Vec<f64>,
+        bins: GasBins,
+        intervals_nm: Option<Vec<(f64, f64)>>,
+    ) -> Self {
         let cloud_optics = cfg
             .cloud
             .as_ref()
             .map(|c| CloudOptics::new(c.effective_radius_um));
-        Ok(Self {
+        Self {
             cfg: cfg.clone(),
             grid_nm,
             e_toa,
             bins,
             cloud_optics,
-            intervals_nm: None,
-        })
+            intervals_nm,
+        }
     }
 
     /// As [`AtmosphereModel::new`], but on given output wavelengths, each with its own averaging interval
@@ -112,16 +123,19 @@ impl AtmosphereModel {
                 "one interval (lo < hi, nm) per wavelength, wavelengths strictly increasing",
             ));
         }
-        let mut model = Self::new(cfg)?;
+        cfg.validate()?;
         let day = cfg.day_of_year()?;
-        model.grid_nm = wavelength_nm.to_vec();
-        model.e_toa = intervals_nm
+        let e_toa = intervals_nm
             .iter()
             .map(|&(a, b)| toa_irradiance_w_m2_um(&[0.5 * (a + b)], b - a, day)[0])
             .collect();
-        model.bins = GasBins::from_intervals(intervals_nm);
-        model.intervals_nm = Some(intervals_nm.to_vec());
-        Ok(model)
+        Ok(Self::with_tables(
+            cfg,
+            wavelength_nm.to_vec(),
+            e_toa,
+            GasBins::from_intervals(intervals_nm),
+            Some(intervals_nm.to_vec()),
+        ))
     }
 
     /// Output wavelength grid, nm.
